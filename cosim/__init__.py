@@ -1,0 +1,1 @@
+"""cosim: co-simulation of the teleoperation system (not implemented yet, see README)."""

@@ -1,0 +1,63 @@
+"""Homogeneous transforms with SymPy entries (exact where the input is exact)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import sympy as sp
+
+
+def translation(x: sp.Expr = 0, y: sp.Expr = 0, z: sp.Expr = 0) -> sp.Matrix:
+    """4×4 pure translation."""
+    return sp.Matrix([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1]])
+
+
+def rot_x(a: sp.Expr) -> sp.Matrix:
+    """4×4 rotation about x by angle ``a``."""
+    c, s = sp.cos(a), sp.sin(a)
+    return sp.Matrix([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]])
+
+
+def rot_y(a: sp.Expr) -> sp.Matrix:
+    """4×4 rotation about y by angle ``a``."""
+    c, s = sp.cos(a), sp.sin(a)
+    return sp.Matrix([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1]])
+
+
+def rot_z(a: sp.Expr) -> sp.Matrix:
+    """4×4 rotation about z by angle ``a``."""
+    c, s = sp.cos(a), sp.sin(a)
+    return sp.Matrix([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+
+
+def rpy(roll: sp.Expr, pitch: sp.Expr, yaw: sp.Expr) -> sp.Matrix:
+    """URDF convention: R = Rz(yaw)·Ry(pitch)·Rx(roll) (fixed axes x, y, z)."""
+    return rot_z(yaw) * rot_y(pitch) * rot_x(roll)
+
+
+def origin(xyz: Sequence[sp.Expr], rpy_angles: Sequence[sp.Expr]) -> sp.Matrix:
+    """URDF ``<origin xyz rpy>``: translation, then fixed-axis roll-pitch-yaw."""
+    return translation(*xyz) * rpy(*rpy_angles)
+
+
+def dh_standard(a: sp.Expr, alpha: sp.Expr, d: sp.Expr, theta: sp.Expr) -> sp.Matrix:
+    """Spong's standard Denavit–Hartenberg link transform.
+
+    A = Rz(θ)·Tz(d)·Tx(a)·Rx(α): frame i sits at the distal end of link i.
+    """
+    return rot_z(theta) * translation(0, 0, d) * translation(a, 0, 0) * rot_x(alpha)
+
+
+def is_identity(T: sp.Matrix) -> bool:
+    """True if ``T`` is exactly the 4×4 identity."""
+    return T == sp.eye(4)
+
+
+def rotation(T: sp.Matrix) -> sp.Matrix:
+    """Upper-left 3×3 block."""
+    return T[:3, :3]
+
+
+def position(T: sp.Matrix) -> sp.Matrix:
+    """Upper-right 3×1 block."""
+    return T[:3, 3]

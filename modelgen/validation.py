@@ -1,0 +1,110 @@
+"""Physical checks shared by all loaders (YAML, URDF).
+
+Run on the nominal parameter values and, for time-varying parameters, on the
+extremes of their profiles: masses must be positive, inertia tensors about the
+centre of mass positive semi-definite with principal moments satisfying the
+triangle inequality, joint axes unit vectors, actuator constants positive, and
+the geometry free of time-varying parameters (the kinetic energy of Eq. 2 is a
+quadratic form in q̇ only when the kinematics do not depend on t).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import sympy as sp
+
+from .errors import RobotSpecError
+from .spec import RobotSpec
+
+
+def parameter_cases(robot: RobotSpec) -> list[dict[sp.Symbol, float]]:
+    """Nominal values, plus every corner of the time-varying parameters' ranges."""
+    nominal = {p.symbol: p.nominal for p in robot.parameters.values()}
+    varying = [p for p in robot.parameters.values() if p.profile is not None][:6]
+    cases = [nominal]
+    ranges = [p.profile.bounds() for p in varying if p.profile is not None]
+    for corner in itertools.product(*ranges):
+        case = dict(nominal)
+        case.update({p.symbol: v for p, v in zip(varying, corner)})
+        cases.append(case)
+    return cases
+
+
+def evaluate(expr: sp.Expr, values: dict[sp.Symbol, float]) -> float:
+    """Float value of ``expr`` with parameters substituted."""
+    result = sp.sympify(expr).xreplace({k: sp.Float(v) for k, v in values.items()})
+    return float(result)
+
+
+def validate_robot(robot: RobotSpec, allow_massless: bool = False) -> None:
+    """Raise :class:`RobotSpecError` on the first physically invalid field.
+
+    ``allow_massless`` admits links of zero mass (URDF links without an
+    ``<inertial>``); a negative mass is always an error.
+    """
+    src = robot.source
+    cases = parameter_cases(robot)
+    nominal = cases[0]
+    varying = {p.symbol for p in robot.time_varying}
+    for k, g in enumerate(robot.gravity):
+        if sp.sympify(g).free_symbols & varying:
+            raise RobotSpecError(src, f"gravity[{k}]", "no time-varying parameter in gravity")
+        if not math.isfinite(evaluate(g, nominal)):
+            raise RobotSpecError(src, f"gravity[{k}]", "a finite number")
+    for i, joint in enumerate(robot.joints):
+        field = f"joints[{i}]"
+        geometry = set().union(joint.pre.free_symbols, joint.post.free_symbols, *(sp.sympify(a).free_symbols for a in joint.axis))
+        bad = geometry & varying
+        if bad:
+            raise RobotSpecError(
+                src, f"{field} geometry", "no time-varying parameter in the kinematics (only inertial parameters may vary, Eq. 2)", ", ".join(sorted(map(str, bad)))
+            )
+        axis = np.array([evaluate(a, nominal) for a in joint.axis])
+        if not np.isfinite(axis).all() or abs(np.linalg.norm(axis) - 1.0) > 1e-9:
+            raise RobotSpecError(src, f"{field}.axis", "a unit vector", str(axis.tolist()))
+        for case in cases:
+            _check_inertial(robot, i, case, allow_massless)
+        if joint.actuator is not None:
+            _check_actuator(robot, i, nominal)
+
+
+def _check_inertial(robot: RobotSpec, i: int, case: dict[sp.Symbol, float], allow_massless: bool) -> None:
+    src = robot.source
+    field = f"joints[{i}].link"
+    inertial = robot.joints[i].inertial
+    mass = evaluate(inertial.mass, case)
+    if not math.isfinite(mass) or mass < 0.0 or (mass == 0.0 and not allow_massless):
+        expected = "a non-negative mass in kg" if allow_massless else "a positive mass in kg"
+        raise RobotSpecError(src, f"{field}.mass", expected, f"{mass:g}")
+    for k, c in enumerate(inertial.com):
+        if not math.isfinite(evaluate(c, case)):
+            raise RobotSpecError(src, f"{field}.com[{k}]", "a finite number")
+    tensor = np.array([[evaluate(x, case) for x in row] for row in inertial.tensor().tolist()], dtype=float)
+    if not np.isfinite(tensor).all():
+        raise RobotSpecError(src, f"{field}.inertia", "finite numbers")
+    principal = np.linalg.eigvalsh(tensor)
+    scale = max(float(np.abs(principal).max()), 1e-300)
+    tol = 1e-9 * scale
+    if principal.min() < -tol:
+        raise RobotSpecError(
+            src, f"{field}.inertia", "a positive semi-definite tensor about the centre of mass", f"principal moments {np.round(principal, 6).tolist()}"
+        )
+    a, b, c = principal
+    if a + b < c - tol:
+        raise RobotSpecError(
+            src, f"{field}.inertia", "principal moments obeying the triangle inequality (I1 + I2 >= I3)", f"{np.round(principal, 6).tolist()}"
+        )
+
+
+def _check_actuator(robot: RobotSpec, i: int, case: dict[sp.Symbol, float]) -> None:
+    actuator = robot.joints[i].actuator
+    assert actuator is not None
+    for key in ("Jm", "Bm", "Kb", "Km", "R", "r"):
+        value = evaluate(getattr(actuator, key), case)
+        positive = key in ("Km", "R", "r")
+        if not math.isfinite(value) or value < 0 or (positive and value == 0):
+            expected = "a positive number" if positive else "a non-negative number"
+            raise RobotSpecError(robot.source, f"joints[{i}].actuator.{key}", expected, f"{value:g}")
