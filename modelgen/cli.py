@@ -1,0 +1,92 @@
+"""Command line: ``modelgen derive|check ROBOT``.
+
+Exit status: 0 success, 1 a check failed, 2 bad input (one-line message on
+stderr naming file, field and expectation; no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from .errors import RobotSpecError
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="modelgen",
+        description="Symbolic manipulator dynamics (Euler-Lagrange) from a YAML or URDF robot description.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def robot_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument("robot", metavar="ROBOT", help="robot description (.yaml, .yml or .urdf)")
+        p.add_argument(
+            "--gravity", nargs=3, type=float, metavar=("GX", "GY", "GZ"), help="override the gravity vector (m/s^2)"
+        )
+
+    derive = sub.add_parser(
+        "derive",
+        help="derive D, C, phi, Y, theta and the base parameters; print a summary",
+        description="Derive D(q), C(q, qd), phi(q), the regressor Y and theta, the base parameters, "
+        "and run the property checks; print a summary.",
+    )
+    robot_args(derive)
+    fmt = derive.add_mutually_exclusive_group()
+    fmt.add_argument("--latex", action="store_true", help="print LaTeX of theta, D, C, phi, Y (robots up to 3 joints)")
+    fmt.add_argument("--json", action="store_true", help="print one JSON object")
+
+    check = sub.add_parser(
+        "check",
+        help="run the property checks (exit 1 if one fails)",
+        description="D symmetric positive definite, Ddot - 2C skew (Eq. 4), D vd + C v + phi = Y theta (Eq. 8), "
+        "forward/inverse dynamics consistency, and the time-varying forms.",
+    )
+    robot_args(check)
+    check.add_argument("--samples", type=int, default=20, help="random states per check (default 20)")
+    check.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    check.add_argument("--json", action="store_true", help="print one JSON object")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``modelgen`` console script."""
+    args = _parser().parse_args(argv)
+    try:
+        from . import derive, load_robot
+        from .checks import run_checks
+        from .report import summary_dict, summary_text
+
+        robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
+        model = derive(robot)
+        if args.command == "derive":
+            checks = run_checks(model, samples=10)
+            if args.latex:
+                sys.stdout.write(model.latex())
+            elif args.json:
+                print(json.dumps(summary_dict(model, checks), indent=2))
+            else:
+                print(summary_text(model, checks))
+            return 0 if all(c.passed for c in checks) else 1
+        if args.samples < 1:
+            raise SystemExit("modelgen: error: --samples must be at least 1")
+        checks = run_checks(model, samples=args.samples, seed=args.seed)
+        if args.json:
+            print(json.dumps(summary_dict(model, checks)["checks"], indent=2))
+        else:
+            for c in checks:
+                mark = "ok  " if c.passed else "FAIL"
+                print(f"{mark}  {c.name}: worst {c.worst:.2e} (tolerance {c.tolerance:.0e}) {c.detail}".rstrip())
+        return 0 if all(c.passed for c in checks) else 1
+    except RobotSpecError as exc:
+        print(f"modelgen: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("modelgen: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""Recursive kinematics of a serial chain on a :class:`~modelgen.tape.Tape`.
+
+For each link i the module records (in link frame i):
+
+* the body Jacobian columns (v_ij, ω_ij), j ≤ i, such that the body twist of
+  link i is Σ_j (v_ij, ω_ij) q̇_j.  Column i is the joint twist carried through
+  ``post_i`` (a constant); columns j < i are those of link i-1 carried through
+  the local transform: ω' = Rᵀω, v' = Rᵀ(v + ω × p);
+* the gravity vector g_i = R_{0i}ᵀ g and the "height" h_i = g·p_{0i}, so that
+  the potential energy (Eq. 2) is P = −Σ_i (m_i h_i + g_i·(m c)_i).
+
+Everything is recorded through the tape, so partial derivatives with respect
+to q come along (forward mode).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .spec import Joint, RobotSpec
+from .tape import Tape
+from .transforms import position, rotation
+
+
+@dataclass
+class LinkKinematics:
+    """Recorded quantities of one link (entries are tape values)."""
+
+    jacobian_v: list[list[sp.Expr]]  # jacobian_v[j] = 3 entries of v_ij
+    jacobian_w: list[list[sp.Expr]]
+    gravity: list[sp.Expr]  # g_i in link frame i
+    height: sp.Expr  # h_i = g · p_0i
+
+
+def motion(joint: Joint, q: sp.Symbol) -> sp.Matrix:
+    """4×4 transform of the joint motion by q about/along the joint axis."""
+    ax = sp.Matrix(joint.axis)
+    if joint.type == "prismatic":
+        T = sp.eye(4)
+        T[:3, 3] = ax * q
+        return T
+    c, s = sp.cos(q), sp.sin(q)
+    K = sp.Matrix([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
+    R = sp.eye(3) + s * K + (1 - c) * K * K
+    T = sp.eye(4)
+    T[:3, :3] = R.applyfunc(sp.expand)
+    return T
+
+
+def joint_twist(joint: Joint) -> tuple[list[sp.Expr], list[sp.Expr]]:
+    """Joint twist (v, ω) expressed in the link frame (constant)."""
+    Rp = rotation(joint.post)
+    pp = position(joint.post)
+    a = sp.Matrix(joint.axis)
+    if joint.type == "prismatic":
+        v = Rp.T * a
+        w = sp.zeros(3, 1)
+    else:
+        v = Rp.T * a.cross(pp)
+        w = Rp.T * a
+    return [sp.expand(x) for x in v], [sp.expand(x) for x in w]
+
+
+def record_kinematics(robot: RobotSpec, tape: Tape) -> list[LinkKinematics]:
+    """Record the chain's kinematics on ``tape`` (see the module docstring)."""
+    q = tape.q
+    g_world = sp.Matrix(robot.gravity)
+    Rb, pb = rotation(robot.base), position(robot.base)
+    g_prev = [sp.expand(x) for x in (Rb.T * g_world)]
+    h_prev: sp.Expr = sp.expand((g_world.T * pb)[0])
+    links: list[LinkKinematics] = []
+    prev: LinkKinematics | None = None
+    for i, joint in enumerate(robot.joints):
+        T = (joint.pre * motion(joint, q[i]) * joint.post).applyfunc(sp.expand)
+        R = [[tape.define(T[r, c]) for c in range(3)] for r in range(3)]
+        p = [tape.define(T[r, 3]) for r in range(3)]
+        jv: list[list[sp.Expr]] = []
+        jw: list[list[sp.Expr]] = []
+        if prev is not None:
+            for vj, wj in zip(prev.jacobian_v, prev.jacobian_w):
+                # v + ω × p, then rotate into frame i
+                vp = [
+                    vj[0] + wj[1] * p[2] - wj[2] * p[1],
+                    vj[1] + wj[2] * p[0] - wj[0] * p[2],
+                    vj[2] + wj[0] * p[1] - wj[1] * p[0],
+                ]
+                jv.append([tape.define(sum(R[r][c] * vp[r] for r in range(3))) for c in range(3)])
+                jw.append([tape.define(sum(R[r][c] * wj[r] for r in range(3))) for c in range(3)])
+        v_own, w_own = joint_twist(joint)
+        jv.append(v_own)
+        jw.append(w_own)
+        g_i = [tape.define(sum(R[r][c] * g_prev[r] for r in range(3))) for c in range(3)]
+        h_i = tape.define(h_prev + sum(g_prev[r] * p[r] for r in range(3)))
+        prev = LinkKinematics(jv, jw, g_i, h_i)
+        links.append(prev)
+        g_prev, h_prev = g_i, h_i
+    return links

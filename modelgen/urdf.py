@@ -1,0 +1,440 @@
+"""Import a URDF serial chain as a :class:`~modelgen.spec.RobotSpec`.
+
+The file is not trusted: its size is capped, any ``<!DOCTYPE``/``<!ENTITY``
+is refused before parsing (no entity-expansion attacks), the XML is parsed by
+:mod:`xml.etree.ElementTree`, and every number is parsed strictly as a finite
+decimal (never evaluated) and turned into an exact SymPy number.
+
+Mapping to the spec convention ``T_{i-1,i} = pre_i · Motion(axis_i, q_i) ·
+post_i``:
+
+* each moving joint (``revolute``, ``continuous`` → revolute, ``prismatic``)
+  becomes one :class:`~modelgen.spec.Joint` with
+  ``pre = (fixed joints since the previous moving link) · origin(xyz, rpy)``,
+  ``axis`` = normalised ``<axis xyz>`` (default ``1 0 0``), ``post = I``;
+  link frame i is the URDF child link frame of the joint;
+* links and fixed joints before the first moving joint are the fixed base:
+  their transforms go into the first joint's ``pre``, their inertia is
+  ignored;
+* links hung on a moving link by fixed joints (also chains of them and at the
+  tip) are rigidly part of it: their mass, centre of mass and inertia are
+  merged into the moving link (parallel-axis theorem);
+* ``<inertial><origin xyz rpy>`` is applied: the inertia tensor is rotated
+  into the link axes (I_link = R I Rᵀ) and the centre of mass shifted.
+
+Roll/pitch/yaw angles that equal a multiple of π/12 to within 1e-14 rad (the
+URDF spelling of π/2 is ``1.5707963267948966``) become that exact multiple of
+π, so that quarter turns give exact zeros in the transforms.  All other
+numbers are the exact rationals of the decimals in the file.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from pathlib import Path
+
+import sympy as sp
+
+from . import transforms as tf
+from .errors import RobotSpecError
+from .expressions import is_identifier, to_sympy_number
+from .spec import Inertial, Joint, RobotSpec
+from .validation import validate_robot
+from .yaml_robot import MAX_FILE_BYTES, MAX_JOINTS, read_limited
+
+__all__ = ["DEFAULT_GRAVITY", "load_urdf", "merge_bodies", "parse_urdf"]
+
+DEFAULT_GRAVITY: tuple[sp.Expr, sp.Expr, sp.Expr] = (sp.Integer(0), sp.Integer(0), sp.Rational("-9.81"))
+
+_MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
+_UNSUPPORTED = {
+    "floating": "a floating joint (6-DOF free body) is not a serial-chain joint",
+    "planar": "a planar joint (3-DOF) is not a serial-chain joint",
+}
+_INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+_LIMIT_KEYS = ("lower", "upper", "velocity", "effort")
+_DECIMAL = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
+_FORBIDDEN = re.compile(r"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
+_ANGLE_SNAP = 1e-14
+_ANGLE_STEPS = 12  # multiples of pi/12 are recognised
+
+
+def load_urdf(path: str | Path, gravity: Sequence[float | sp.Expr] | None = None) -> RobotSpec:
+    """Load a URDF file describing a serial chain and return a validated :class:`RobotSpec`.
+
+    ``gravity`` overrides the gravity vector in the world (= root link) frame;
+    the default is (0, 0, −9.81) m/s².  Errors raise
+    :class:`~modelgen.errors.RobotSpecError` naming the file and the field.
+    """
+    path = Path(path)
+    source = str(path)
+    return parse_urdf(read_limited(path, source), source, gravity=gravity)
+
+
+def parse_urdf(
+    text: str, source: str = "<string>", gravity: Sequence[float | sp.Expr] | None = None
+) -> RobotSpec:
+    """Parse URDF text (see :func:`load_urdf`); ``source`` names it in error messages."""
+    if len(text) > MAX_FILE_BYTES:
+        raise RobotSpecError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", f"{len(text)} characters")
+    match = _FORBIDDEN.search(text)
+    if match:
+        line = text.count("\n", 0, match.start()) + 1
+        raise RobotSpecError(
+            source, f"line {line}", "no <!DOCTYPE> or <!ENTITY> declarations in a URDF", match.group(0)
+        )
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        line = exc.position[0] if getattr(exc, "position", None) else "?"
+        raise RobotSpecError(source, f"line {line}", "well-formed XML", str(exc)) from None
+    return _Importer(source).build(root, gravity)
+
+
+class _Link:
+    def __init__(self, name: str, element: ET.Element):
+        self.name = name
+        self.element = element
+        self.parent: ET.Element | None = None
+        self.children: list[ET.Element] = []
+
+
+class _Importer:
+    def __init__(self, source: str):
+        self.source = source
+
+    def fail(self, field: str, expected: str, got: object | None = None) -> None:
+        raise RobotSpecError(self.source, field, expected, None if got is None else str(got))
+
+    # -- numbers -----------------------------------------------------------------
+    def floats(self, text: str | None, field: str, count: int) -> list[float]:
+        """Parse ``count`` whitespace-separated finite decimals."""
+        expected = f"{count} finite number{'s' if count > 1 else ''}"
+        if text is None:
+            self.fail(field, expected, "nothing")
+        parts = text.split()
+        if len(parts) != count:
+            self.fail(field, expected, repr(text))
+        values = []
+        for part in parts:
+            if not _DECIMAL.match(part):
+                self.fail(field, expected, repr(text))
+            value = float(part)
+            if not math.isfinite(value):
+                self.fail(field, expected, repr(text))
+            values.append(value)
+        return values
+
+    def numbers(self, text: str | None, field: str, count: int) -> list[sp.Expr]:
+        return [to_sympy_number(v) for v in self.floats(text, field, count)]
+
+    def angles(self, text: str | None, field: str) -> list[sp.Expr]:
+        return [_angle(v) for v in self.floats(text, field, 3)]
+
+    def origin(self, parent: ET.Element, field: str) -> sp.Matrix:
+        """``<origin xyz rpy>`` of ``parent`` (identity if absent)."""
+        element = parent.find("origin")
+        if element is None:
+            return sp.eye(4)
+        xyz = self.numbers(element.get("xyz", "0 0 0"), f"{field}.origin.xyz", 3)
+        rpy = self.angles(element.get("rpy", "0 0 0"), f"{field}.origin.rpy")
+        return tf.origin(xyz, rpy)
+
+    # -- structure ---------------------------------------------------------------
+    def build(self, root: ET.Element, gravity: Sequence[float | sp.Expr] | None) -> RobotSpec:
+        if root.tag != "robot":
+            self.fail("<root>", "a <robot> element", f"<{root.tag}>")
+        for element in root.iter():
+            if isinstance(element.tag, str) and element.tag.startswith("{") and "xacro" in element.tag:
+                self.fail(
+                    f"<{element.tag.split('}')[-1]}>", "a plain URDF (expand xacro macros first)", "xacro"
+                )
+        name = root.get("name")
+        if not is_identifier(name):
+            self.fail("robot.name", "a C identifier (letter, then letters/digits/_)", repr(name))
+        links = self.links(root)
+        joints = self.joints(root, links)
+        chain = self.chain(links, joints)
+        spec_joints = self.convert(chain, links)
+        robot = RobotSpec(
+            name=name,  # type: ignore[arg-type]
+            joints=spec_joints,
+            gravity=self.gravity(gravity),
+            parameters={},
+            source=self.source,
+            regressor="standard",
+            description=f"imported from URDF {self.source}",
+        )
+        validate_robot(robot, allow_massless=True)
+        return robot
+
+    def links(self, root: ET.Element) -> dict[str, _Link]:
+        links: dict[str, _Link] = {}
+        for k, element in enumerate(root.findall("link")):
+            name = element.get("name")
+            if not name:
+                self.fail(f"link #{k + 1}", "a name attribute", "nothing")
+            if name in links:
+                self.fail(f"link[{name}]", "a link name declared once", "a duplicate")
+            links[name] = _Link(name, element)  # type: ignore[arg-type]
+        if not links:
+            self.fail("robot", "at least one <link>", "none")
+        return links
+
+    def joints(self, root: ET.Element, links: dict[str, _Link]) -> dict[str, ET.Element]:
+        joints: dict[str, ET.Element] = {}
+        for k, element in enumerate(root.findall("joint")):
+            name = element.get("name")
+            if not name:
+                self.fail(f"joint #{k + 1}", "a name attribute", "nothing")
+            field = f"joint[{name}]"
+            if name in joints:
+                self.fail(field, "a joint name declared once", "a duplicate")
+            jtype = element.get("type")
+            if jtype in _UNSUPPORTED:
+                self.fail(f"{field}.type", "revolute, continuous, prismatic or fixed", _UNSUPPORTED[jtype])
+            if jtype not in _MOVING and jtype != "fixed":
+                self.fail(f"{field}.type", "revolute, continuous, prismatic or fixed", repr(jtype))
+            if element.find("mimic") is not None:
+                self.fail(f"{field}.mimic", "no <mimic> (coupled joints are not supported)", "a mimic joint")
+            ends = []
+            for role in ("parent", "child"):
+                sub = element.find(role)
+                link = sub.get("link") if sub is not None else None
+                if not link:
+                    self.fail(f"{field}.{role}", f"a <{role} link=...> element", "nothing")
+                if link not in links:
+                    self.fail(f"{field}.{role}", "the name of a declared <link>", repr(link))
+                ends.append(link)
+            parent, child = ends
+            if parent == child:
+                self.fail(field, "a chain without cycles", f"link {parent} is its own parent")
+            previous = links[child].parent
+            if previous is not None:
+                self.fail(
+                    f"link[{child}]",
+                    "exactly one parent joint (a serial chain, no closed loops)",
+                    f"child of joints {previous.get('name')} and {name}",
+                )
+            links[child].parent = element
+            links[parent].children.append(element)
+            joints[name] = element  # type: ignore[index]
+        return joints
+
+    def chain(self, links: dict[str, _Link], joints: dict[str, ET.Element]) -> list[ET.Element]:
+        """The joints ordered from the root link to the tip."""
+        for link in links.values():
+            if len(link.children) > 1:
+                names = ", ".join(str(j.get("name")) for j in link.children)
+                self.fail(f"link[{link.name}]", "at most one child joint (a serial chain, not a tree)", names)
+        roots = [link.name for link in links.values() if link.parent is None]
+        if not roots:
+            self.fail("robot", "exactly one root link", "none (the joints form a cycle)")
+        if len(roots) > 1:
+            self.fail("robot", "exactly one root link (all links connected)", "roots " + ", ".join(roots))
+        ordered: list[ET.Element] = []
+        current = links[roots[0]]
+        while current.children:
+            joint = current.children[0]
+            ordered.append(joint)
+            current = links[joint.find("child").get("link")]  # type: ignore[union-attr,index]
+        if len(ordered) != len(joints):
+            rest = sorted(set(joints) - {str(j.get("name")) for j in ordered})
+            self.fail("robot", "a chain without cycles", "joints in a cycle: " + ", ".join(rest))
+        return ordered
+
+    # -- conversion --------------------------------------------------------------
+    def convert(self, chain: list[ET.Element], links: dict[str, _Link]) -> tuple[Joint, ...]:
+        moving = [j for j in chain if j.get("type") in _MOVING]
+        if not moving:
+            self.fail("robot", "at least one revolute, continuous or prismatic joint", "only fixed joints")
+        if len(moving) > MAX_JOINTS:
+            self.fail("robot", f"at most {MAX_JOINTS} moving joints", f"{len(moving)}")
+        result: list[Joint] = []
+        # Transform from the current moving link frame (the world before the
+        # first moving joint) to the frame of the URDF link being visited.
+        acc = sp.eye(4)
+        pending: dict | None = None
+        bodies: list[tuple[sp.Expr, sp.Matrix, sp.Matrix]] = []
+        for element in chain:
+            name = str(element.get("name"))
+            field = f"joint[{name}]"
+            child = links[str(element.find("child").get("link"))]  # type: ignore[union-attr]
+            T = self.origin(element, field)
+            jtype = str(element.get("type"))
+            if jtype == "fixed":
+                acc = acc * T
+                if pending is not None:
+                    body = self.inertial(child)
+                    if body is not None:
+                        bodies.append(_transform_body(body, acc))
+                continue
+            if pending is not None:
+                result.append(_finish(pending, bodies))
+            if not is_identifier(name):
+                self.fail(
+                    f"{field}.name",
+                    "an identifier (letter, then letters/digits/_; it becomes a C name)",
+                    name,
+                )
+            if not is_identifier(child.name):
+                self.fail(
+                    f"link[{child.name}].name",
+                    "an identifier (letter, then letters/digits/_; it becomes a C name)",
+                    child.name,
+                )
+            pending = {
+                "name": name,
+                "type": _MOVING[jtype],
+                "pre": acc * T,
+                "axis": self.axis(element, field),
+                "link_name": child.name,
+                "limits": self.limits(element, field, jtype),
+            }
+            acc = sp.eye(4)
+            body = self.inertial(child)
+            bodies = [body] if body is not None else []
+        assert pending is not None
+        result.append(_finish(pending, bodies))
+        return tuple(result)
+
+    def axis(self, element: ET.Element, field: str) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+        sub = element.find("axis")
+        text = sub.get("xyz", "1 0 0") if sub is not None else "1 0 0"
+        values = self.numbers(text, f"{field}.axis.xyz", 3)
+        norm2 = sum(v * v for v in values)
+        if norm2 == 0:
+            self.fail(f"{field}.axis.xyz", "a non-zero axis vector", repr(text))
+        if norm2 == 1:
+            return tuple(values)  # type: ignore[return-value]
+        norm = sp.sqrt(norm2)
+        return tuple(v / norm for v in values)  # type: ignore[return-value]
+
+    def limits(self, element: ET.Element, field: str, jtype: str) -> dict[str, float]:
+        sub = element.find("limit")
+        if sub is None:
+            return {}
+        keys = _LIMIT_KEYS[2:] if jtype == "continuous" else _LIMIT_KEYS  # URDF ignores them
+        limits = {
+            k: self.floats(sub.get(k), f"{field}.limit.{k}", 1)[0] for k in keys if sub.get(k) is not None
+        }
+        if "lower" in limits and "upper" in limits and limits["lower"] > limits["upper"]:
+            self.fail(
+                f"{field}.limit", "lower <= upper", f"lower {limits['lower']:g} > upper {limits['upper']:g}"
+            )
+        for k in ("velocity", "effort"):
+            if limits.get(k, 0.0) < 0:
+                self.fail(f"{field}.limit.{k}", "a non-negative number", f"{limits[k]:g}")
+        return limits
+
+    def inertial(self, link: _Link) -> tuple[sp.Expr, sp.Matrix, sp.Matrix] | None:
+        """(mass, com, inertia about com) of ``link`` in its own frame, or None."""
+        element = link.element.find("inertial")
+        if element is None:
+            return None
+        field = f"link[{link.name}].inertial"
+        mass_el = element.find("mass")
+        if mass_el is None:
+            self.fail(f"{field}.mass", "a <mass value=...> element", "nothing")
+        mass = self.numbers(mass_el.get("value"), f"{field}.mass.value", 1)[0]  # type: ignore[union-attr]
+        if mass < 0:
+            self.fail(f"{field}.mass.value", "a non-negative mass in kg", str(mass_el.get("value")))  # type: ignore[union-attr]
+        inertia_el = element.find("inertia")
+        if inertia_el is None:
+            self.fail(f"{field}.inertia", "an <inertia ixx iyy izz ixy ixz iyz> element", "nothing")
+        ixx, iyy, izz, ixy, ixz, iyz = (
+            self.numbers(inertia_el.get(k), f"{field}.inertia.{k}", 1)[0]  # type: ignore[union-attr]
+            for k in _INERTIA_KEYS
+        )
+        tensor = sp.Matrix([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        T = self.origin(element, field)
+        R = tf.rotation(T)
+        if R != sp.eye(3):
+            tensor = (R * tensor * R.T).applyfunc(sp.expand)
+        return mass, tf.position(T), tensor
+
+    def gravity(self, gravity: Sequence[float | sp.Expr] | None) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+        if gravity is None:
+            return DEFAULT_GRAVITY
+        values = list(gravity)
+        if len(values) != 3:
+            self.fail("gravity", "3 finite numbers", repr(gravity))
+        result = []
+        for k, g in enumerate(values):
+            try:
+                if isinstance(g, sp.Basic):
+                    if g.free_symbols or not math.isfinite(float(g)):
+                        raise ValueError
+                    result.append(g)
+                else:
+                    result.append(to_sympy_number(g))
+            except (TypeError, ValueError, OverflowError):
+                self.fail(f"gravity[{k}]", "a finite number", repr(g))
+        return tuple(result)  # type: ignore[return-value]
+
+
+def _angle(value: float) -> sp.Expr:
+    """Exact angle: k·π/12 if ``value`` is that to within 1e-14 rad, else the decimal's rational."""
+    steps = value * _ANGLE_STEPS / math.pi
+    k = round(steps)
+    if abs(value - k * math.pi / _ANGLE_STEPS) <= _ANGLE_SNAP:
+        return sp.Rational(k, _ANGLE_STEPS) * sp.pi
+    return to_sympy_number(value)
+
+
+def _transform_body(
+    body: tuple[sp.Expr, sp.Matrix, sp.Matrix], T: sp.Matrix
+) -> tuple[sp.Expr, sp.Matrix, sp.Matrix]:
+    """Express a body's com and inertia tensor in the frame where ``T`` maps its frame."""
+    mass, com, tensor = body
+    R, p = tf.rotation(T), tf.position(T)
+    if R != sp.eye(3):
+        tensor = (R * tensor * R.T).applyfunc(sp.expand)
+    return mass, (R * com + p).applyfunc(sp.expand), tensor
+
+
+def merge_bodies(bodies: Sequence[tuple[sp.Expr, sp.Matrix, sp.Matrix]]) -> Inertial:
+    """Combine rigidly attached bodies (mass, com, inertia about com; one frame) into one.
+
+    Total mass, mass-weighted centre of mass, and the tensors shifted to the
+    combined centre of mass by the parallel-axis theorem
+    I = Σ [I_k + m_k (|d_k|² E − d_k d_kᵀ)], d_k = c_k − c.  No bodies give a
+    massless link.
+    """
+    zero = sp.Integer(0)
+    if not bodies:
+        return Inertial(zero, (zero, zero, zero), (zero,) * 6)  # type: ignore[arg-type]
+    if len(bodies) == 1:
+        mass, com, tensor = bodies[0]
+    else:
+        mass = sum((b[0] for b in bodies), zero)
+        if mass == 0:
+            com = sp.zeros(3, 1)
+        else:
+            com = (sum((b[0] * b[1] for b in bodies), sp.zeros(3, 1)) / mass).applyfunc(sp.expand)
+        tensor = sp.zeros(3, 3)
+        for m, c, inertia in bodies:
+            d = c - com
+            tensor += inertia + m * ((d.T * d)[0] * sp.eye(3) - d * d.T)
+        tensor = tensor.applyfunc(sp.expand)
+    return Inertial(
+        mass,
+        (com[0], com[1], com[2]),
+        (tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]),
+    )
+
+
+def _finish(pending: dict, bodies: list[tuple[sp.Expr, sp.Matrix, sp.Matrix]]) -> Joint:
+    return Joint(
+        name=pending["name"],
+        type=pending["type"],
+        pre=pending["pre"].applyfunc(sp.expand),
+        axis=pending["axis"],
+        post=sp.eye(4),
+        link_name=pending["link_name"],
+        inertial=merge_bodies(bodies),
+        limits=pending["limits"],
+    )
