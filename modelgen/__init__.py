@@ -26,7 +26,7 @@ __all__ = [
 __version__ = "0.1.0"
 
 
-def derive(robot: RobotSpec, **options):  # noqa: ANN201 - re-exported below
+def derive(robot: RobotSpec, **options):
     """Derive the symbolic model of ``robot`` (see :func:`modelgen.dynamics.derive`)."""
     from .dynamics import derive as _derive
 

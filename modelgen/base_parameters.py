@@ -7,8 +7,8 @@ scanned in order and a column is kept when it is not (numerically) in the
 span of the columns kept before it.  The dropped columns satisfy
 Y_dep = Y_b K, so that Y θ = Y_b (θ_ind + K θ_dep) = Y_b θ_b.  Y_b is a subset
 of the symbolic columns of Y, hence exact; K is computed numerically at the
-nominal geometry and its entries are snapped to short decimals when they are
-within 1e-10 of one.
+nominal geometry and its entries are snapped to short decimals (≤ 6 places) when they are
+within 1e-12 of one, and to zero below 1e-9 of the largest entry.
 """
 
 from __future__ import annotations
@@ -46,14 +46,15 @@ class BaseParameters:
         return P @ np.asarray(theta, dtype=float)
 
 
-def _snap(x: float) -> sp.Expr:
-    if abs(x) < 1e-12:
+def _snap(x: float, zero: float) -> sp.Expr:
+    """Exact short decimal for ``x`` when it is one to 1e-12, 0 below ``zero``."""
+    if abs(x) < zero:
         return sp.Integer(0)
-    for digits in range(0, 9):
+    for digits in range(0, 7):
         r = round(x, digits)
-        if abs(x - r) < 1e-10 * max(1.0, abs(x)):
+        if abs(x - r) <= 1e-12 * max(1.0, abs(x)):
             return sp.Rational(repr(r)) if digits else sp.Integer(int(r))
-    return sp.Float(x, 17)
+    return sp.Float(x, 15)
 
 
 def base_parameters(model: SymbolicModel, samples: int | None = None, seed: int = 12345) -> BaseParameters:
@@ -85,7 +86,8 @@ def base_parameters(model: SymbolicModel, samples: int | None = None, seed: int 
     dependent = [c for c in range(r) if c not in independent]
     Wb = W[:, independent]
     K = np.linalg.lstsq(Wb, W[:, dependent], rcond=None)[0] if dependent else np.zeros((len(independent), 0))
-    K_exact = [[_snap(float(x)) for x in row] for row in K]
+    zero = 1e-9 * max(1.0, float(np.abs(K).max()) if K.size else 1.0)
+    K_exact = [[_snap(float(x), zero) for x in row] for row in K]
     K_num = np.array([[float(x) for x in row] for row in K_exact], dtype=float).reshape(K.shape)
     residual = float(np.abs(W[:, dependent] - Wb @ K_num).max() / scale) if dependent else 0.0
     P = sp.zeros(len(independent), r)

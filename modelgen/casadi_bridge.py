@@ -57,7 +57,7 @@ class SympyToCasadi:
                     return b * b
                 if k == -1:
                     return 1 / b
-                return b ** k
+                return b**k
             if expo == sp.Rational(1, 2):
                 return ca.sqrt(b)
             return b ** self(expo)

@@ -44,7 +44,9 @@ def _rel(err: np.ndarray, ref: np.ndarray) -> float:
     return float(np.abs(err).max() / max(float(np.abs(ref).max()), 1e-12))
 
 
-def run_checks(model: SymbolicModel, samples: int = 20, seed: int = 0, num: NumericModel | None = None) -> list[CheckResult]:
+def run_checks(
+    model: SymbolicModel, samples: int = 20, seed: int = 0, num: NumericModel | None = None
+) -> list[CheckResult]:
     """Run the checks of the module docstring; return one result per check."""
     num = num or model.numeric()
     n = model.n
@@ -56,7 +58,7 @@ def run_checks(model: SymbolicModel, samples: int = 20, seed: int = 0, num: Nume
             [max(p.profile.times) if p.profile.times else 2 * np.pi / max(p.profile.omega, 1e-3) for p in varying]
         )
         times = list(rng.uniform(0.0, horizon * 1.1, samples))
-    sym = pd = skew = ident = inv = 0.0
+    sym = skew = ident = inv = 0.0
     ddt = skew_t = 0.0
     min_eig = np.inf
     for s in range(samples):

@@ -121,6 +121,7 @@ class SymbolicModel:
     lumped_theta: tuple[sp.Expr, ...] | None = None
     lumped_Y: sp.Matrix | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    _numeric: object | None = field(default=None, repr=False)
 
     # -- sizes -----------------------------------------------------------------
     @property
@@ -199,7 +200,10 @@ class SymbolicModel:
     def theta_std_rates(self) -> tuple[sp.Expr, ...]:
         """θ̇ of the standard parameters, Σ_p ∂θ/∂p · ṗ."""
         rates = self.parameter_rates
-        return tuple(sp.expand(sum((sp.diff(e, p) * pd for p, pd in rates.items()), sp.Integer(0))) for e in self.theta_std_values)
+        return tuple(
+            sp.expand(sum((sp.diff(e, p) * pd for p, pd in rates.items()), sp.Integer(0)))
+            for e in self.theta_std_values
+        )
 
     @cached_property
     def dDdt(self) -> sp.Matrix:
@@ -231,20 +235,24 @@ class SymbolicModel:
 
     # -- derived artefacts -----------------------------------------------------------
     @cached_property
-    def base(self):  # noqa: ANN201 - BaseParameters
+    def base(self):
         """Base (identifiable) parameters: Y_b, θ_b and the map θ → θ_b."""
         from .base_parameters import base_parameters
 
         return base_parameters(self)
 
-    def numeric(self, **overrides: float):  # noqa: ANN201 - NumericModel
+    def numeric(self, **overrides: float):
         """Fast numeric callables (numpy in, numpy out); see :class:`NumericModel`.
 
         Keyword arguments override nominal parameter values by name.
         """
         from .numeric import NumericModel
 
-        return NumericModel(self, overrides)
+        if overrides:
+            return NumericModel(self, overrides)
+        if self._numeric is None:
+            self._numeric = NumericModel(self, {})
+        return self._numeric
 
     def latex(self) -> str:
         """LaTeX of D, C, φ, θ and Y (meant for small robots)."""
@@ -274,9 +282,7 @@ def derive(robot: RobotSpec) -> SymbolicModel:
         theta_values += standard_parameters(joint.inertial)
         coeffs = _link_coefficients(link, tape)
         for p, entries in enumerate(coeffs):
-            recorded = {
-                jk: Dual(tape.leaf(d.value), tuple(tape.leaf(g) for g in d.grad)) for jk, d in entries.items()
-            }
+            recorded = {jk: Dual(tape.leaf(d.value), tuple(tape.leaf(g) for g in d.grad)) for jk, d in entries.items()}
             Dl.append(recorded)
             if p == 0:
                 pot = tape.grad(link.height)
@@ -332,9 +338,7 @@ def derive(robot: RobotSpec) -> SymbolicModel:
                     sp.Integer(0),
                 )
             )
-    phi = sp.Matrix(
-        [tape.leaf(sum((th * ph[k] for th, ph in zip(theta_std, phil)), sp.Integer(0))) for k in range(n)]
-    )
+    phi = sp.Matrix([tape.leaf(sum((th * ph[k] for th, ph in zip(theta_std, phil)), sp.Integer(0))) for k in range(n)])
     t4 = time.perf_counter()
     kin_symbols = set()
     for _, e in tape.definitions:

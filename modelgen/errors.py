@@ -23,16 +23,21 @@ class RobotSpecError(ValueError):
     """
 
     def __init__(self, source: str, field: str, expected: str, got: str | None = None):
-        self.source = str(source)
-        self.field = field
+        self.source = one_line(str(source))
+        self.field = one_line(field)
         self.expected = expected
         self.got = got
-        msg = f"{self.source}: {field}: expected {expected}"
+        msg = f"{self.source}: {self.field}: expected {one_line(expected)}"
         if got is not None:
             msg += f", got {_short(got)}"
         super().__init__(msg)
 
 
+def one_line(text: str) -> str:
+    """``text`` with control characters escaped, so a message stays on one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def _short(text: str, limit: int = 60) -> str:
-    text = " ".join(str(text).split())
+    text = one_line(" ".join(str(text).split()))
     return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -20,6 +20,15 @@ import sympy as sp
 from .errors import RobotSpecError
 
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
+#: C99 keywords and <math.h>/<stdlib.h> names a generated identifier must not shadow.
+C_RESERVED = frozenset(
+    "auto break case char const continue default do double else enum extern float for goto if inline int "
+    "long register restrict return short signed sizeof static struct switch typedef union unsigned void "
+    "volatile while _Bool _Complex _Imaginary bool true false NULL "
+    "sin cos tan asin acos atan atan2 sinh cosh tanh exp log log10 pow sqrt fabs floor ceil fmod hypot "
+    "abs div exit free malloc calloc realloc main errno".split()
+)
+MAX_NUMBER = 1e300
 MAX_EXPRESSION_LENGTH = 200
 
 _FUNCTIONS = {"sin": sp.sin, "cos": sp.cos, "sqrt": sp.sqrt}
@@ -27,8 +36,12 @@ _CONSTANTS = {"pi": sp.pi}
 
 
 def is_identifier(name: object) -> bool:
-    """True if ``name`` is usable as a parameter name (and a C identifier)."""
-    return isinstance(name, str) and bool(IDENTIFIER.match(name))
+    """True if ``name`` is usable as a parameter name (and a C identifier).
+
+    Letters, digits and ``_``, starting with a letter, at most 64 characters,
+    and not a C keyword or a standard-library name (see :data:`C_RESERVED`).
+    """
+    return isinstance(name, str) and bool(IDENTIFIER.match(name)) and name not in C_RESERVED
 
 
 def to_sympy_number(value: float | int) -> sp.Expr:
@@ -36,6 +49,8 @@ def to_sympy_number(value: float | int) -> sp.Expr:
     if isinstance(value, bool):
         raise TypeError("booleans are not numbers")
     if isinstance(value, int):
+        if abs(value) > MAX_NUMBER:
+            raise ValueError("number too large")
         return sp.Integer(value)
     if not math.isfinite(value):
         raise ValueError("not finite")
@@ -69,9 +84,7 @@ def parse_quantity(
         raise RobotSpecError(source, field, expected, type(value).__name__)
     text = value.strip()
     if not text or len(text) > MAX_EXPRESSION_LENGTH:
-        raise RobotSpecError(
-            source, field, f"an expression of 1..{MAX_EXPRESSION_LENGTH} characters", text[:40]
-        )
+        raise RobotSpecError(source, field, f"an expression of 1..{MAX_EXPRESSION_LENGTH} characters", text[:40])
     try:
         tree = ast.parse(text, mode="eval")
     except (SyntaxError, ValueError, RecursionError, MemoryError):
@@ -103,7 +116,7 @@ def _convert(node: ast.AST, symbols: Mapping[str, sp.Symbol], depth: int) -> sp.
         try:
             return to_sympy_number(node.value)
         except (ValueError, OverflowError):
-            raise _Reject("number is not finite") from None
+            raise _Reject("number is not finite or too large") from None
     if isinstance(node, ast.Name):
         if node.id in symbols:
             return symbols[node.id]
@@ -119,13 +132,18 @@ def _convert(node: ast.AST, symbols: Mapping[str, sp.Symbol], depth: int) -> sp.
         if isinstance(node.op, ast.Pow):
             if not (right.is_Integer and abs(int(right)) <= 8) and right != sp.Rational(1, 2):
                 raise _Reject("exponents must be small integers or 1/2")
+            if left.is_number and left != 0 and abs(float(right)) * math.log10(max(abs(complex(left)), 1e-300)) > 300:
+                raise _Reject("number too large")
             return left**right
         op = _BINOPS.get(type(node.op))
         if op is None:
             raise _Reject("only + - * / ** are allowed")
         if isinstance(node.op, ast.Div) and right == 0:
             raise _Reject("division by zero")
-        return op(left, right)
+        result = op(left, right)
+        if result.is_number and result.is_finite is not False and abs(complex(result)) > MAX_NUMBER:
+            raise _Reject("number too large")
+        return result
     if isinstance(node, ast.Call):
         if not isinstance(node.func, ast.Name) or node.func.id not in _FUNCTIONS:
             raise _Reject("only sin, cos and sqrt may be called")

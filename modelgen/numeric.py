@@ -57,7 +57,9 @@ class NumericModel:
         self._f_C = casadi_function(
             "C", tape, [("q", q), ("qd", qd), ("theta", ts), ("geo", geo)], [("C", model.C_compact)]
         )
-        self._f_phi = casadi_function("phi", tape, [("q", q), ("theta", ts), ("geo", geo)], [("phi", model.phi_compact)])
+        self._f_phi = casadi_function(
+            "phi", tape, [("q", q), ("theta", ts), ("geo", geo)], [("phi", model.phi_compact)]
+        )
         if model.lumped_Y is not None:
             from .casadi_bridge import SympyToCasadi  # noqa: F401  (same translator)
 

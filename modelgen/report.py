@@ -46,12 +46,20 @@ def summary_text(model: SymbolicModel, checks: list[CheckResult] | None = None) 
     lines = [
         f"robot       {d['robot']}  ({d['source']})",
         f"joints      {d['dof']}: " + ", ".join(f"{j['name']} ({j['type']})" for j in d["joints"]),
-        f"regressor   {d['regressor']}: Y is {model.n} x {len(d['theta'])}, {d['base_parameter_count']} base parameters",
+        f"regressor   {d['regressor']}: Y is {model.n} x {len(d['theta'])}, "
+        f"{d['base_parameter_count']} base parameters",
         f"derivation  {d['timings_s']['total']:.3f} s, {d['intermediates']} intermediate symbols",
     ]
     if model.n <= LATEX_MAX_DOF or len(d["theta"]) <= 12:
         lines.append("theta       " + ", ".join(d["theta"]))
-    lines.append("theta_b     " + (", ".join(d["base_parameters"]) if len(d["base_parameters"]) <= 12 else f"{d['base_parameter_count']} combinations"))
+    lines.append(
+        "theta_b     "
+        + (
+            ", ".join(d["base_parameters"])
+            if len(d["base_parameters"]) <= 12
+            else f"{d['base_parameter_count']} combinations"
+        )
+    )
     if d["time_varying"]:
         lines.append("varying     " + ", ".join(f"{k}: {v['kind']}" for k, v in d["time_varying"].items()))
     if d["actuated"]:

@@ -36,31 +36,51 @@ class Tape:
         self.partials: dict[sp.Symbol, tuple[sp.Expr, ...]] = {}
         self._leaves: set[sp.Symbol] = set()
         self._q_index = {s: k for k, s in enumerate(self.q)}
+        self._known: dict[sp.Expr, sp.Symbol] = {}
 
     # -- recording -------------------------------------------------------------
     def _symbol(self) -> sp.Symbol:
         return sp.Symbol(f"{self.prefix}{len(self.definitions)}", real=True)
 
+    @staticmethod
+    def _trivial(expr: sp.Expr) -> bool:
+        # numbers, single symbols and c·symbol are cheaper inline than recorded
+        if expr.is_Atom:
+            return True
+        if expr.is_Mul and len(expr.args) == 2:
+            a, b = expr.args
+            return a.is_Number and b.is_Symbol
+        return False
+
     def define(self, expr: sp.Expr) -> sp.Expr:
         """Record ``expr`` (with its partials); return its symbol, or ``expr``
-        itself when it is a number or a single symbol."""
+        itself when it is trivial (a number, a symbol, c·symbol).  An
+        expression recorded before returns the same symbol."""
         expr = sp.sympify(expr)
-        if expr.is_Atom:
+        if self._trivial(expr):
             return expr
+        known = self._known.get(expr)
+        if known is not None and known in self.partials:
+            return known
         grads = tuple(self.leaf(g) for g in self.derivatives(expr))
         sym = self._symbol()
         self.definitions.append((sym, expr))
         self.partials[sym] = grads
+        self._known[expr] = sym
         return sym
 
     def leaf(self, expr: sp.Expr) -> sp.Expr:
         """Record ``expr`` without partials (for derivatives and outputs)."""
         expr = sp.sympify(expr)
-        if expr.is_Atom:
+        if self._trivial(expr):
             return expr
+        known = self._known.get(expr)
+        if known is not None:
+            return known
         sym = self._symbol()
         self.definitions.append((sym, expr))
         self._leaves.add(sym)
+        self._known[expr] = sym
         return sym
 
     # -- differentiation -------------------------------------------------------

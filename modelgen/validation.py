@@ -23,20 +23,57 @@ from .spec import RobotSpec
 def parameter_cases(robot: RobotSpec) -> list[dict[sp.Symbol, float]]:
     """Nominal values, plus every corner of the time-varying parameters' ranges."""
     nominal = {p.symbol: p.nominal for p in robot.parameters.values()}
-    varying = [p for p in robot.parameters.values() if p.profile is not None][:6]
+    varying = [p for p in robot.parameters.values() if p.profile is not None]
     cases = [nominal]
-    ranges = [p.profile.bounds() for p in varying if p.profile is not None]
-    for corner in itertools.product(*ranges):
-        case = dict(nominal)
-        case.update({p.symbol: v for p, v in zip(varying, corner)})
-        cases.append(case)
+    for p in varying:  # each parameter at each extreme, the others nominal
+        for bound in p.profile.bounds():  # type: ignore[union-attr]
+            cases.append({**nominal, p.symbol: bound})
+    if 1 < len(varying) <= 6:  # and every corner when that is affordable
+        ranges = [p.profile.bounds() for p in varying]  # type: ignore[union-attr]
+        for corner in itertools.product(*ranges):
+            cases.append({**nominal, **{p.symbol: v for p, v in zip(varying, corner)}})
     return cases
 
 
+class _NotReal(ValueError):
+    pass
+
+
 def evaluate(expr: sp.Expr, values: dict[sp.Symbol, float]) -> float:
-    """Float value of ``expr`` with parameters substituted."""
+    """Float value of ``expr`` with parameters substituted.
+
+    Raises ``ValueError`` when the value is not a finite real number (e.g.
+    ``sqrt(-1)``, or a division by a parameter that is zero).
+    """
     result = sp.sympify(expr).xreplace({k: sp.Float(v) for k, v in values.items()})
-    return float(result)
+    try:
+        value = complex(result)
+    except (TypeError, ValueError, ZeroDivisionError):
+        raise _NotReal(str(result)) from None
+    if value.imag != 0.0 or not math.isfinite(value.real):
+        raise _NotReal(str(result))
+    return value.real
+
+
+def _check_real(robot: RobotSpec, values: dict[sp.Symbol, float]) -> None:
+    """Every numeric field must evaluate to a finite real number."""
+    fields: list[tuple[str, sp.Expr]] = [(f"gravity[{k}]", g) for k, g in enumerate(robot.gravity)]
+    for i, j in enumerate(robot.joints):
+        f = f"joints[{i}]"
+        fields += [(f"{f} geometry", e) for e in (*j.pre, *j.post, *j.axis)]
+        fields += [(f"{f}.link.mass", j.inertial.mass)]
+        fields += [(f"{f}.link.com[{k}]", c) for k, c in enumerate(j.inertial.com)]
+        fields += [(f"{f}.link.inertia[{k}]", c) for k, c in enumerate(j.inertial.inertia)]
+        if j.actuator is not None:
+            fields += [(f"{f}.actuator.{k}", getattr(j.actuator, k)) for k in ("Jm", "Bm", "Kb", "Km", "R", "r")]
+    fields += [(f"theta[{k}]", t) for k, t in enumerate(robot.theta or ())]
+    for field, expr in fields:
+        try:
+            evaluate(expr, values)
+        except _NotReal as exc:
+            raise RobotSpecError(
+                robot.source, field, "a finite real number at the nominal parameter values", str(exc)
+            ) from None
 
 
 def validate_robot(robot: RobotSpec, allow_massless: bool = False) -> None:
@@ -48,7 +85,11 @@ def validate_robot(robot: RobotSpec, allow_massless: bool = False) -> None:
     src = robot.source
     cases = parameter_cases(robot)
     nominal = cases[0]
+    for case in cases:
+        _check_real(robot, case)
     varying = {p.symbol for p in robot.time_varying}
+    if robot.base.free_symbols & varying:
+        raise RobotSpecError(src, "base", "no time-varying parameter in the base placement")
     for k, g in enumerate(robot.gravity):
         if sp.sympify(g).free_symbols & varying:
             raise RobotSpecError(src, f"gravity[{k}]", "no time-varying parameter in gravity")
@@ -56,11 +97,16 @@ def validate_robot(robot: RobotSpec, allow_massless: bool = False) -> None:
             raise RobotSpecError(src, f"gravity[{k}]", "a finite number")
     for i, joint in enumerate(robot.joints):
         field = f"joints[{i}]"
-        geometry = set().union(joint.pre.free_symbols, joint.post.free_symbols, *(sp.sympify(a).free_symbols for a in joint.axis))
+        geometry = set().union(
+            joint.pre.free_symbols, joint.post.free_symbols, *(sp.sympify(a).free_symbols for a in joint.axis)
+        )
         bad = geometry & varying
         if bad:
             raise RobotSpecError(
-                src, f"{field} geometry", "no time-varying parameter in the kinematics (only inertial parameters may vary, Eq. 2)", ", ".join(sorted(map(str, bad)))
+                src,
+                f"{field} geometry",
+                "no time-varying parameter in the kinematics (only inertial parameters may vary, Eq. 2)",
+                ", ".join(sorted(map(str, bad))),
             )
         axis = np.array([evaluate(a, nominal) for a in joint.axis])
         if not np.isfinite(axis).all() or abs(np.linalg.norm(axis) - 1.0) > 1e-9:
@@ -90,12 +136,18 @@ def _check_inertial(robot: RobotSpec, i: int, case: dict[sp.Symbol, float], allo
     tol = 1e-9 * scale
     if principal.min() < -tol:
         raise RobotSpecError(
-            src, f"{field}.inertia", "a positive semi-definite tensor about the centre of mass", f"principal moments {np.round(principal, 6).tolist()}"
+            src,
+            f"{field}.inertia",
+            "a positive semi-definite tensor about the centre of mass",
+            f"principal moments {np.round(principal, 6).tolist()}",
         )
     a, b, c = principal
     if a + b < c - tol:
         raise RobotSpecError(
-            src, f"{field}.inertia", "principal moments obeying the triangle inequality (I1 + I2 >= I3)", f"{np.round(principal, 6).tolist()}"
+            src,
+            f"{field}.inertia",
+            "principal moments obeying the triangle inequality (I1 + I2 >= I3)",
+            f"{np.round(principal, 6).tolist()}",
         )
 
 

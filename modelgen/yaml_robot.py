@@ -10,6 +10,7 @@ expectation.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections.abc import Mapping
@@ -28,9 +29,7 @@ from .validation import validate_robot
 
 MAX_FILE_BYTES = 1_000_000
 MAX_JOINTS = 32
-RESERVED = re.compile(
-    r"^(t|pi|sin|cos|sqrt|(q|qd|qdd|v|vd|u|tau)\d+|(m|mx|my|mz|Ixx|Ixy|Iyy|Ixz|Iyz|Izz)_\d+)$"
-)
+RESERVED = re.compile(r"^(t|pi|sin|cos|sqrt|(q|qd|qdd|v|vd|u|tau)\d+|(m|mx|my|mz|Ixx|Ixy|Iyy|Ixz|Iyz|Izz)_\d+)$")
 
 _TOP_KEYS = {"name", "description", "gravity", "regressor", "theta", "parameters", "joints", "base"}
 _JOINT_KEYS = {"name", "type", "dh", "planar", "link", "actuator", "limits"}
@@ -63,13 +62,45 @@ def load_yaml_robot(path: str | Path) -> RobotSpec:
     return parse_yaml_robot(read_limited(path, source), source)
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """Safe loader that refuses duplicate mapping keys (YAML silently keeps the last)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen: set[object] = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                duplicate = key in seen
+            except TypeError:
+                raise yaml.constructor.ConstructorError(
+                    None, None, "mapping keys must be scalars", key_node.start_mark
+                ) from None
+            if duplicate:
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+_MAX_DEPTH = 50
+
+
 def parse_yaml_robot(text: str, source: str = "<string>") -> RobotSpec:
     """Parse YAML text (see :func:`load_yaml_robot`)."""
     try:
+        depth = 0
         for event in yaml.parse(text, Loader=yaml.SafeLoader):
             if isinstance(event, yaml.AliasEvent):
                 raise RobotSpecError(source, "<yaml>", "no YAML aliases (*name)", "an alias")
-        doc = yaml.safe_load(text)
+            if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > _MAX_DEPTH:
+                    line = event.start_mark.line + 1 if event.start_mark else "?"
+                    raise RobotSpecError(source, f"line {line}", f"at most {_MAX_DEPTH} levels of nesting", "deeper")
+            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+        doc = yaml.load(text, Loader=_StrictLoader)
+    except RecursionError:
+        raise RobotSpecError(source, "<yaml>", f"at most {_MAX_DEPTH} levels of nesting", "deeper") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else "<yaml>"
@@ -105,9 +136,13 @@ class _Builder:
     def real(self, value: object, field: str) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(field, "a number", _render(value))
-        if not math.isfinite(value):
-            self.fail(field, "a finite number", value)
-        return float(value)
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number) or abs(number) > 1e300:
+            self.fail(field, "a finite number", _render(value))
+        return number
 
     # -- top level -------------------------------------------------------------
     def build(self, doc: Any) -> RobotSpec:
@@ -202,11 +237,15 @@ class _Builder:
             self.fail(f"{field}.times", "at most 10000 entries", len(times))
         ts = tuple(self.real(v, f"{field}.times[{i}]") for i, v in enumerate(times))
         vs = tuple(self.real(v, f"{field}.values[{i}]") for i, v in enumerate(values))
-        if any(b <= a for a, b in zip(ts, ts[1:])):
+        if any(b <= a for a, b in itertools.pairwise(ts)):
             self.fail(f"{field}.times", "strictly increasing times", _render(times))
         need = len(ts) + 1 if kind == "steps" else len(ts)
         if len(vs) != need:
-            what = "len(times)+1 values (before, between and after the jumps)" if kind == "steps" else "as many values as times"
+            what = (
+                "len(times)+1 values (before, between and after the jumps)"
+                if kind == "steps"
+                else "as many values as times"
+            )
             self.fail(f"{field}.values", what, f"{len(vs)} values")
         if kind == "piecewise_linear" and len(ts) < 2:
             self.fail(f"{field}.times", "at least 2 points", len(ts))
@@ -294,7 +333,11 @@ class _Builder:
             inertia = tuple(self.quantity(inertia_raw[k], f"{field}.inertia.{k}") for k in _INERTIA_KEYS)
         else:
             if not isinstance(inertia_raw, list) or len(inertia_raw) != 6:
-                self.fail(f"{field}.inertia", "6 numbers [ixx, iyy, izz, ixy, ixz, iyz] about the centre of mass", _render(inertia_raw))
+                self.fail(
+                    f"{field}.inertia",
+                    "6 numbers [ixx, iyy, izz, ixy, ixz, iyz] about the centre of mass",
+                    _render(inertia_raw),
+                )
             inertia = tuple(self.quantity(v, f"{field}.inertia[{k}]") for k, v in enumerate(inertia_raw))
         return name, Inertial(mass, com, inertia)  # type: ignore[arg-type]
 
@@ -311,7 +354,13 @@ class _Builder:
         if raw is None:
             return {}
         raw = self.mapping(raw, field, set(_LIMIT_KEYS))
-        return {k: self.real(v, f"{field}.{k}") for k, v in raw.items()}
+        limits = {k: self.real(v, f"{field}.{k}") for k, v in raw.items()}
+        if "lower" in limits and "upper" in limits and limits["lower"] > limits["upper"]:
+            self.fail(f"{field}.lower", "lower <= upper", f"{limits['lower']} > {limits['upper']}")
+        for key in ("velocity", "effort"):
+            if key in limits and limits[key] < 0:
+                self.fail(f"{field}.{key}", "a non-negative number", limits[key])
+        return limits
 
 
 def _render(value: object) -> str:

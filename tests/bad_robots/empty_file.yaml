@@ -1,0 +1,1 @@
+# BROKEN: the document is empty (only this comment)

@@ -1,0 +1,94 @@
+"""Generated C99 model functions: warning-free, equal to the numeric model, deterministic."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import EXAMPLES
+
+import modelgen
+from modelgen.ccode import model_functions
+
+WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-fPIC", "-shared"]
+ROBOTS = ["planar2.yaml", "rrp3.yaml", "puma560.yaml"]
+
+
+def compilers() -> list[str]:
+    return [c for c in ("gcc", "clang") if shutil.which(c)]
+
+
+def build(model, tmp_path, cc: str) -> ctypes.CDLL:
+    src = tmp_path / f"{model.name}_{cc}.c"
+    src.write_text("#include <math.h>\n\n" + "\n".join(model_functions(model).values()))
+    lib = tmp_path / f"lib{model.name}_{cc}.so"
+    subprocess.run([cc, *WARNINGS, str(src), "-o", str(lib), "-lm"], check=True, capture_output=True, text=True)
+    return ctypes.CDLL(str(lib))
+
+
+def call(lib, name: str, args: list[np.ndarray], out_size: int) -> np.ndarray:
+    out = np.zeros(out_size)
+    arrays = [np.ascontiguousarray(a, dtype=float) if len(a) else np.zeros(1) for a in args] + [out]
+    getattr(lib, name)(*[a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in arrays])
+    return out
+
+
+@pytest.mark.parametrize("robot_file", ROBOTS)
+def test_c_functions_match_numeric_model(robot_file, tmp_path):
+    if not compilers():
+        pytest.skip("no C compiler")
+    model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file))
+    num = model.numeric()
+    n = model.n
+    theta_std = num.theta_std()
+    geo = np.array(num._geo(0.0), dtype=float)
+    rng = np.random.default_rng(11)
+    for cc in compilers():
+        lib = build(model, tmp_path, cc)
+        for _ in range(5):
+            q, qd, v, vd = (rng.uniform(-2, 2, n) for _ in range(4))
+            name = model.name
+            np.testing.assert_allclose(
+                call(lib, f"{name}_D", [q, theta_std, geo], n * n).reshape(n, n), num.D(q), rtol=1e-12, atol=1e-14
+            )
+            np.testing.assert_allclose(
+                call(lib, f"{name}_C", [q, qd, theta_std, geo], n * n).reshape(n, n),
+                num.C(q, qd),
+                rtol=1e-12,
+                atol=1e-13,
+            )
+            np.testing.assert_allclose(
+                call(lib, f"{name}_phi", [q, theta_std, geo], n), num.phi(q), rtol=1e-12, atol=1e-13
+            )
+            Y = num.Y(q, qd, v, vd)
+            r = Y.shape[1]
+            Yc = call(lib, f"{name}_Y", [q, qd, v, vd, geo], n * r).reshape(n, r)
+            np.testing.assert_allclose(Yc, Y, rtol=1e-12, atol=1e-12)
+            nb = model.base.count
+            Ybc = call(lib, f"{name}_Yb", [q, qd, v, vd, geo], n * nb).reshape(n, nb)
+            np.testing.assert_allclose(Ybc @ model.base.values(num.theta), Y @ num.theta, rtol=1e-10, atol=1e-10)
+
+
+SCRIPT = (
+    "import sys, modelgen; from modelgen.ccode import model_functions; "
+    "m = modelgen.derive(modelgen.load_robot(sys.argv[1])); "
+    "sys.stdout.write(''.join(model_functions(m).values()))"
+)
+
+
+@pytest.mark.parametrize("robot_file", ["planar2.yaml", "arm3.yaml"])
+def test_c_code_is_byte_identical_across_runs(robot_file):
+    outputs = []
+    for seed in ("0", "12345"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        out = subprocess.run(
+            [sys.executable, "-c", SCRIPT, str(EXAMPLES / robot_file)], env=env, capture_output=True, check=True
+        )
+        outputs.append(out.stdout)
+    assert outputs[0] == outputs[1]
+    assert len(outputs[0]) > 500
