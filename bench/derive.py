@@ -30,7 +30,7 @@ from modelgen.ccode import model_functions
 t1 = time.perf_counter()
 robot = modelgen.load_robot(sys.argv[1])
 t2 = time.perf_counter()
-model = modelgen.derive(robot)
+model = modelgen.derive(robot, check=False)
 t3 = time.perf_counter()
 base = model.base
 t4 = time.perf_counter()
@@ -38,10 +38,13 @@ code = model_functions(model)
 t5 = time.perf_counter()
 num = model.numeric()
 t6 = time.perf_counter()
+from modelgen.checks import run_checks
+ok = all(c.passed for c in run_checks(model, samples=10))
+t7 = time.perf_counter()
 print(json.dumps({
     "robot": robot.name, "dof": robot.dof, "theta": len(model.theta), "base": base.count,
     "intermediates": len(model.tape.definitions), "c_bytes": sum(len(c) for c in code.values()),
-    "load_s": t2 - t1, "derive_s": t3 - t2, "base_s": t4 - t3, "ccode_s": t5 - t4, "numeric_s": t6 - t5,
+    "load_s": t2 - t1, "derive_s": t3 - t2, "base_s": t4 - t3, "ccode_s": t5 - t4, "numeric_s": t6 - t5, "checks_s": t7 - t6, "checks_ok": ok,
     "target_s": (t5 - t2), "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
 }))
 """
@@ -65,7 +68,7 @@ def main() -> int:
         return 0
     head = (
         f"{'robot':<14}{'dof':>4}{'theta':>6}{'base':>6}{'interm.':>9}{'load s':>8}{'derive s':>10}"
-        f"{'base s':>8}{'C code s':>10}{'D..C s':>8}{'numeric s':>11}{'peak MB':>9}"
+        f"{'base s':>8}{'C code s':>10}{'D..C s':>8}{'numeric s':>11}{'checks s':>10}{'peak MB':>9}"
     )
     print(head)
     print("-" * len(head))
@@ -73,9 +76,13 @@ def main() -> int:
         print(
             f"{r['robot']:<14}{r['dof']:>4}{r['theta']:>6}{r['base']:>6}{r['intermediates']:>9}"
             f"{r['load_s']:>8.2f}{r['derive_s']:>10.2f}{r['base_s']:>8.2f}{r['ccode_s']:>10.2f}"
-            f"{r['target_s']:>8.2f}{r['numeric_s']:>11.2f}{r['peak_rss_mb']:>9.0f}"
+            f"{r['target_s']:>8.2f}{r['numeric_s']:>11.2f}{r['checks_s']:>10.2f}{r['peak_rss_mb']:>9.0f}"
         )
-    print("\nD..C s = load + derive + base parameters + C expressions (the issue's target quantity).")
+    print("\nD..C s = load + derive + base parameters + C expressions (the issue's target quantity);")
+    print(
+        "numeric s = CasADi functions; checks s = the property checks (10 samples), all passed:",
+        all(r["checks_ok"] for r in rows),
+    )
     return 0
 
 

@@ -58,6 +58,9 @@ def run_checks(
             [max(p.profile.times) if p.profile.times else 2 * np.pi / max(p.profile.omega, 1e-3) for p in varying]
         )
         times = list(rng.uniform(0.0, horizon * 1.1, samples))
+        jumps = [tk for p in varying if p.profile.kind != "sine" for tk in p.profile.times]
+        # finite differences must not straddle a jump or a kink of a profile
+        times = [t + 1e-3 if any(abs(t - tk) < 1e-3 for tk in jumps) else t for t in times]
     sym = skew = ident = inv = 0.0
     ddt = skew_t = 0.0
     min_eig = np.inf

@@ -60,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .report import summary_dict, summary_text
 
         robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
-        model = derive(robot)
+        model = derive(robot, check=False)
         if args.command == "derive":
             checks = run_checks(model, samples=10)
             if args.latex:

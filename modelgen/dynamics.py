@@ -121,6 +121,7 @@ class SymbolicModel:
     lumped_theta: tuple[sp.Expr, ...] | None = None
     lumped_Y: sp.Matrix | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    checks: list = field(default_factory=list)
     _numeric: object | None = field(default=None, repr=False)
 
     # -- sizes -----------------------------------------------------------------
@@ -261,8 +262,17 @@ class SymbolicModel:
         return latex_report(self)
 
 
-def derive(robot: RobotSpec) -> SymbolicModel:
-    """Derive the symbolic model of ``robot`` (see the module docstring)."""
+class ModelCheckError(RuntimeError):
+    """A derived model failed one of the property checks of :mod:`modelgen.checks`."""
+
+
+def derive(robot: RobotSpec, check: bool = True) -> SymbolicModel:
+    """Derive the symbolic model of ``robot`` (see the module docstring).
+
+    With ``check`` (the default) the property checks of :mod:`modelgen.checks`
+    run on the result (their outcome is in ``model.checks``) and a failure
+    raises :class:`ModelCheckError`.
+    """
     t0 = time.perf_counter()
     n = robot.dof
     q = tuple(sp.Symbol(f"q{i + 1}", real=True) for i in range(n))
@@ -375,4 +385,15 @@ def derive(robot: RobotSpec) -> SymbolicModel:
         "lumping": t5 - t4,
         "total": t5 - t0,
     }
+    if check:
+        from .checks import run_checks
+
+        model.checks = run_checks(model, samples=10)
+        model.timings["checks"] = time.perf_counter() - t5
+        failed = [c for c in model.checks if not c.passed]
+        if failed:
+            worst = failed[0]
+            raise ModelCheckError(
+                f"{robot.source}: check '{worst.name}' failed: worst {worst.worst:.3e} > {worst.tolerance:.0e}"
+            )
     return model

@@ -1,0 +1,77 @@
+"""The property checks pass on correct models and catch broken ones."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import subprocess
+import sys
+
+import pytest
+import sympy as sp
+from conftest import EXAMPLES
+
+import modelgen
+from modelgen.checks import run_checks
+from modelgen.dynamics import ModelCheckError
+
+
+@pytest.mark.parametrize("name", ["planar2_payload.yaml", "planar2_sine.yaml"])
+def test_time_varying_examples_pass_all_checks(name):
+    model = modelgen.derive(modelgen.load_robot(EXAMPLES / name))
+    names = [c.name for c in model.checks]
+    assert any("M - 2C" in n for n in names)
+    assert all(c.passed for c in model.checks), model.checks
+
+
+def test_checks_detect_a_wrong_coriolis_matrix(planar2):
+    """Doubling C breaks Eq. (4) and the regressor identity: the checks must say so."""
+    broken = dataclasses.replace(planar2, C_compact=2 * planar2.C_compact, _numeric=None)
+    results = {c.name: c for c in run_checks(broken)}
+    assert not results["Ddot - 2C skew (Eq. 4)"].passed
+    assert not results["D vd + C v + phi = Y theta (Eq. 8)"].passed
+    assert results["D symmetric"].passed
+
+
+def test_checks_detect_a_wrong_gravity(planar2):
+    broken = dataclasses.replace(planar2, phi_compact=sp.zeros(2, 1), _numeric=None)
+    results = {c.name: c for c in run_checks(broken)}
+    assert not results["D vd + C v + phi = Y theta (Eq. 8)"].passed
+
+
+def test_derive_raises_when_a_check_fails(monkeypatch):
+    import modelgen.checks as checks
+
+    def failing(model, samples=10, seed=0, num=None):
+        return [checks.CheckResult("forced", 1.0, 0.0)]
+
+    monkeypatch.setattr(checks, "run_checks", failing)
+    with pytest.raises(ModelCheckError, match="forced"):
+        modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml"))
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "modelgen", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_cli_derive_json_and_latex():
+    out = run_cli("derive", str(EXAMPLES / "planar2.yaml"), "--json")
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    assert summary["base_parameter_count"] == 5
+    assert summary["theta"][3] == "M2*l1*lc2"
+    assert all(c["passed"] for c in summary["checks"])
+    tex = run_cli("derive", str(EXAMPLES / "planar2.yaml"), "--latex")
+    assert tex.returncode == 0
+    assert r"\cos{\left(q_{2} \right)}" in tex.stdout
+
+
+def test_cli_check_exit_codes(tmp_path):
+    ok = run_cli("check", str(EXAMPLES / "rrp3.yaml"), "--samples", "5")
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout.count("ok  ") == 5
+    missing = run_cli("check", str(tmp_path / "nope.yaml"))
+    assert missing.returncode == 2
+    assert "nope.yaml" in missing.stderr and "Traceback" not in missing.stderr
+    helptext = run_cli("derive", "--help")
+    assert helptext.returncode == 0 and "--latex" in helptext.stdout
