@@ -22,10 +22,13 @@ post_i``:
 * ``<inertial><origin xyz rpy>`` is applied: the inertia tensor is rotated
   into the link axes (I_link = R I Rᵀ) and the centre of mass shifted.
 
-Roll/pitch/yaw angles that equal a multiple of π/12 to within 1e-14 rad (the
-URDF spelling of π/2 is ``1.5707963267948966``) become that exact multiple of
-π, so that quarter turns give exact zeros in the transforms.  All other
-numbers are the exact rationals of the decimals in the file.
+Numbers are the exact rationals of the decimals in the file (``0.4318`` →
+2159/5000).  Roll/pitch/yaw angles that equal a multiple of π/2 to within
+1e-14 rad (the URDF spelling of π/2 is ``1.5707963267948966``) become that
+exact multiple of π, so quarter turns give exact zeros and ones; the sines
+and cosines of all other angles are 30-digit Floats (exact ``cos(1/10)`` or
+even ``sqrt(2)/2`` terms blow up once fixed joints are composed and inertia
+tensors rotated).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 import sympy as sp
 
@@ -57,9 +61,11 @@ _UNSUPPORTED = {
 _INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 _LIMIT_KEYS = ("lower", "upper", "velocity", "effort")
 _DECIMAL = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
+MAX_URDF_JOINTS = 512  # all joints, fixed ones included
 _FORBIDDEN = re.compile(r"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 _ANGLE_SNAP = 1e-14
-_ANGLE_STEPS = 12  # multiples of pi/12 are recognised
+_ANGLE_STEPS = 2  # multiples of pi/2 (quarter turns) are recognised
+_TRIG_DIGITS = 30  # precision of the sines and cosines of other angles
 
 
 def load_urdf(path: str | Path, gravity: Sequence[float | sp.Expr] | None = None) -> RobotSpec:
@@ -74,9 +80,7 @@ def load_urdf(path: str | Path, gravity: Sequence[float | sp.Expr] | None = None
     return parse_urdf(read_limited(path, source), source, gravity=gravity)
 
 
-def parse_urdf(
-    text: str, source: str = "<string>", gravity: Sequence[float | sp.Expr] | None = None
-) -> RobotSpec:
+def parse_urdf(text: str, source: str = "<string>", gravity: Sequence[float | sp.Expr] | None = None) -> RobotSpec:
     """Parse URDF text (see :func:`load_urdf`); ``source`` names it in error messages."""
     if len(text) > MAX_FILE_BYTES:
         raise RobotSpecError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", f"{len(text)} characters")
@@ -106,7 +110,7 @@ class _Importer:
     def __init__(self, source: str):
         self.source = source
 
-    def fail(self, field: str, expected: str, got: object | None = None) -> None:
+    def fail(self, field: str, expected: str, got: object | None = None) -> NoReturn:
         raise RobotSpecError(self.source, field, expected, None if got is None else str(got))
 
     # -- numbers -----------------------------------------------------------------
@@ -149,9 +153,7 @@ class _Importer:
             self.fail("<root>", "a <robot> element", f"<{root.tag}>")
         for element in root.iter():
             if isinstance(element.tag, str) and element.tag.startswith("{") and "xacro" in element.tag:
-                self.fail(
-                    f"<{element.tag.split('}')[-1]}>", "a plain URDF (expand xacro macros first)", "xacro"
-                )
+                self.fail(f"<{element.tag.split('}')[-1]}>", "a plain URDF (expand xacro macros first)", "xacro")
         name = root.get("name")
         if not is_identifier(name):
             self.fail("robot.name", "a C identifier (letter, then letters/digits/_)", repr(name))
@@ -186,7 +188,10 @@ class _Importer:
 
     def joints(self, root: ET.Element, links: dict[str, _Link]) -> dict[str, ET.Element]:
         joints: dict[str, ET.Element] = {}
-        for k, element in enumerate(root.findall("joint")):
+        elements = root.findall("joint")
+        if len(elements) > MAX_URDF_JOINTS:
+            self.fail("robot", f"at most {MAX_URDF_JOINTS} <joint> elements", f"{len(elements)}")
+        for k, element in enumerate(elements):
             name = element.get("name")
             if not name:
                 self.fail(f"joint #{k + 1}", "a name attribute", "nothing")
@@ -318,13 +323,9 @@ class _Importer:
         if sub is None:
             return {}
         keys = _LIMIT_KEYS[2:] if jtype == "continuous" else _LIMIT_KEYS  # URDF ignores them
-        limits = {
-            k: self.floats(sub.get(k), f"{field}.limit.{k}", 1)[0] for k in keys if sub.get(k) is not None
-        }
+        limits = {k: self.floats(sub.get(k), f"{field}.limit.{k}", 1)[0] for k in keys if sub.get(k) is not None}
         if "lower" in limits and "upper" in limits and limits["lower"] > limits["upper"]:
-            self.fail(
-                f"{field}.limit", "lower <= upper", f"lower {limits['lower']:g} > upper {limits['upper']:g}"
-            )
+            self.fail(f"{field}.limit", "lower <= upper", f"lower {limits['lower']:g} > upper {limits['upper']:g}")
         for k in ("velocity", "effort"):
             if limits.get(k, 0.0) < 0:
                 self.fail(f"{field}.limit.{k}", "a non-negative number", f"{limits[k]:g}")
@@ -377,17 +378,20 @@ class _Importer:
 
 
 def _angle(value: float) -> sp.Expr:
-    """Exact angle: k·π/12 if ``value`` is that to within 1e-14 rad, else the decimal's rational."""
-    steps = value * _ANGLE_STEPS / math.pi
-    k = round(steps)
+    """k·π/2 if ``value`` is that to within 1e-14 rad, else a 30-digit Float of the decimal.
+
+    A Float angle makes SymPy evaluate its sine and cosine to 30 digits: exact
+    ``cos(1/10)``-style entries would grow exponentially when fixed joints are
+    composed and inertia tensors rotated (two fixed joints with generic rpy:
+    ~10⁵ operations per tensor element; multiples of π/4 or π/12 are slow too).
+    """
+    k = round(value * _ANGLE_STEPS / math.pi)
     if abs(value - k * math.pi / _ANGLE_STEPS) <= _ANGLE_SNAP:
         return sp.Rational(k, _ANGLE_STEPS) * sp.pi
-    return to_sympy_number(value)
+    return sp.Float(to_sympy_number(value), _TRIG_DIGITS)
 
 
-def _transform_body(
-    body: tuple[sp.Expr, sp.Matrix, sp.Matrix], T: sp.Matrix
-) -> tuple[sp.Expr, sp.Matrix, sp.Matrix]:
+def _transform_body(body: tuple[sp.Expr, sp.Matrix, sp.Matrix], T: sp.Matrix) -> tuple[sp.Expr, sp.Matrix, sp.Matrix]:
     """Express a body's com and inertia tensor in the frame where ``T`` maps its frame."""
     mass, com, tensor = body
     R, p = tf.rotation(T), tf.position(T)
