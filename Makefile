@@ -34,10 +34,9 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/derive.py
 
-## generate: C code and FMUs (not implemented yet: issue "Templates -> C code and FMUs")
-generate:
-	@echo "make generate: not implemented yet (C code and FMU generation is the next issue; see README, Status)" >&2
-	@exit 2
+## generate: C model functions and the plant FMUs (FMI 2 and 3) of ROBOT into generated/<robot>/
+generate: $(STAMP)
+	$(BIN)/modelgen generate $(ROBOT)
 
 clean:
 	rm -rf generated/*/ .pytest_cache .ruff_cache

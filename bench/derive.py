@@ -44,7 +44,8 @@ t7 = time.perf_counter()
 print(json.dumps({
     "robot": robot.name, "dof": robot.dof, "theta": len(model.theta), "base": base.count,
     "intermediates": len(model.tape.definitions), "c_bytes": sum(len(c) for c in code.values()),
-    "load_s": t2 - t1, "derive_s": t3 - t2, "base_s": t4 - t3, "ccode_s": t5 - t4, "numeric_s": t6 - t5, "checks_s": t7 - t6, "checks_ok": ok,
+    "load_s": t2 - t1, "derive_s": t3 - t2, "base_s": t4 - t3, "ccode_s": t5 - t4, "numeric_s": t6 - t5,
+    "checks_s": t7 - t6, "checks_ok": ok,
     "target_s": (t5 - t2), "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
 }))
 """

@@ -11,6 +11,7 @@ import json
 import sys
 from collections.abc import Sequence
 
+from .dynamics import ModelCheckError
 from .errors import RobotSpecError
 
 
@@ -48,6 +49,16 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("--samples", type=int, default=20, help="random states per check (default 20)")
     check.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     check.add_argument("--json", action="store_true", help="print one JSON object")
+    gen = sub.add_parser(
+        "generate",
+        help="write C model functions and the plant FMU(s) with a manifest",
+        description="Derive the model, then write C99 model functions (D, C, phi, Y, Y_b) and the plant FMU "
+        "(FMI 2.0 and/or 3.0 co-simulation) with a manifest of SHA-256 hashes.",
+    )
+    gen.add_argument("robot", metavar="ROBOT", help="robot description (.yaml, .yml or .urdf)")
+    gen.add_argument("--out", metavar="DIR", help="output folder (default generated/<robot>/)")
+    gen.add_argument("--fmi", choices=["2", "3", "both"], default="both", help="FMI version(s) (default both)")
+    gen.add_argument("--quiet", action="store_true", help="no progress messages")
     return parser
 
 
@@ -59,6 +70,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .checks import run_checks
         from .report import summary_dict, summary_text
 
+        if args.command == "generate":
+            from .fmu.build import BuildError
+            from .generate import generate
+
+            try:
+                generate(args.robot, args.out, args.fmi, progress=None if args.quiet else print)
+            except BuildError as exc:
+                print(f"modelgen: error: {exc}", file=sys.stderr)
+                return 1
+            return 0
         robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
         model = derive(robot, check=False)
         if args.command == "derive":
@@ -83,6 +104,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RobotSpecError as exc:
         print(f"modelgen: error: {exc}", file=sys.stderr)
         return 2
+    except ModelCheckError as exc:
+        print(f"modelgen: error: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("modelgen: interrupted", file=sys.stderr)
         return 130

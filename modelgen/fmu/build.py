@@ -1,0 +1,194 @@
+"""Render, compile and pack a :class:`~.component.Component` as an FMU.
+
+The generic layer (``templates/fmu``: fmu_core, fmi2_functions, fmi3_functions)
+is the same for every FMU; only config.h, variables.c, model.c and the model
+description come from the component.  Output is reproducible: the
+GUID/instantiation token is a hash of the content, zip entries are sorted
+with fixed timestamps and permissions, and files are written to a temporary
+path and renamed into place.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import jinja2
+
+from .. import __version__
+from .component import CAUSALITIES, UNITS, VARIABILITIES, Component
+
+TEMPLATES = Path(__file__).resolve().parents[2] / "templates" / "fmu"
+GENERIC = {
+    2: ("fmu_core.h", "fmu_core.c", "fmi2_abi.h", "fmi2_functions.c"),
+    3: ("fmu_core.h", "fmu_core.c", "fmi3_abi.h", "fmi3_functions.c"),
+}
+PLATFORM = {2: "linux64", 3: "x86_64-linux"}
+CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
+ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+
+
+class BuildError(RuntimeError):
+    """The C compiler rejected the generated sources (message holds its output)."""
+
+
+def environment() -> jinja2.Environment:
+    """Jinja2 environment over templates/fmu (strict: undefined names fail)."""
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+
+
+def _number(x: float) -> str:
+    return repr(float(x))
+
+
+@dataclass(frozen=True)
+class Rendered:
+    """All text files of one FMU (path inside the zip → content)."""
+
+    files: dict[str, str]
+    token: str
+
+
+def render(component: Component, fmi_version: int) -> Rendered:
+    """Render the sources and the model description of ``component``."""
+    env = environment()
+    index = {v.name: k for k, v in enumerate(component.variables)}
+    variables = []
+    for k, v in enumerate(component.variables):
+        variables.append(
+            {
+                "vr": k,
+                "name": v.name,
+                "field": v.field,
+                "causality": v.causality,
+                "variability": v.variability,
+                "initial": v.initial,
+                "start": v.start,
+                "start_text": _number(v.start) if v.start is not None else "",
+                "unit": v.unit,
+                "description": v.description,
+                "c_causality": CAUSALITIES[v.causality],
+                "c_variability": VARIABILITIES[v.variability],
+                "dependency_indices": " ".join(str(index[d] + 1) for d in v.depends_on),
+                "dependency_vrs": " ".join(str(index[d]) for d in v.depends_on),
+            }
+        )
+    outputs = [v for v in variables if v["causality"] == "output"]
+    initial_unknowns = [v for v in outputs if v["initial"] in (None, "approx", "calculated")]
+    used_units = sorted({v.unit for v in component.variables if v.unit})
+    units = [{"name": u, "base": UNITS[u]} for u in used_units]
+    per_model = {
+        "model.c": component.model_source,
+        **component.extra_sources,
+    }
+    # The token hashes everything that defines the FMU except the token itself.
+    digest = hashlib.sha256()
+    for name in sorted(per_model):
+        digest.update(name.encode() + b"\0" + per_model[name].encode() + b"\0")
+    for v in variables:
+        digest.update(repr(sorted(v.items())).encode())
+    digest.update(component.model_identifier.encode())
+    h = digest.hexdigest()
+    token = f"{{{h[0:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
+    context = {
+        "model_identifier": component.model_identifier,
+        "token": token,
+        "description": component.description,
+        "source": component.source,
+        "version": __version__,
+        "variables": variables,
+        "fields": component.fields,
+        "outputs": outputs,
+        "initial_unknowns": initial_unknowns,
+        "units": units,
+        "stop_time": _number(component.stop_time),
+        "step_size": _number(component.step_size),
+    }
+    files = {f"sources/{name}": text for name, text in per_model.items()}
+    files["sources/config.h"] = env.get_template("config.h.j2").render(context)
+    files["sources/variables.c"] = env.get_template("variables.c.j2").render(context)
+    for name in GENERIC[fmi_version]:
+        files[f"sources/{name}"] = (TEMPLATES / name).read_text()
+    files["modelDescription.xml"] = env.get_template(f"fmi{fmi_version}_model_description.xml.j2").render(context)
+    if fmi_version == 3:
+        c_files = sorted(n.split("/", 1)[1] for n in files if n.startswith("sources/") and n.endswith(".c"))
+        files["sources/buildDescription.xml"] = _build_description(component.model_identifier, c_files)
+    return Rendered(files, token)
+
+
+def _build_description(model_identifier: str, c_files: list[str]) -> str:
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        '<fmiBuildDescription fmiVersion="3.0">',
+        f'  <BuildConfiguration modelIdentifier="{model_identifier}">',
+        '    <SourceFileSet language="C99">',
+        *[f'      <SourceFile name="{name}"/>' for name in c_files],
+        "    </SourceFileSet>",
+        '    <Library name="m"/>',
+        "  </BuildConfiguration>",
+        "</fmiBuildDescription>",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def compile_sources(files: dict[str, str], model_identifier: str, compiler: str = "gcc") -> bytes:
+    """Compile the ``sources/`` of an FMU into a shared library; return its bytes."""
+    cc = shutil.which(compiler)
+    if cc is None:
+        raise BuildError(f"C compiler {compiler!r} not found")
+    with tempfile.TemporaryDirectory(prefix="modelgen-build-") as tmp:
+        src = Path(tmp) / "sources"
+        src.mkdir()
+        for name, text in files.items():
+            if name.startswith("sources/"):
+                (Path(tmp) / name).write_text(text)
+        c_files = sorted(str(p.name) for p in src.glob("*.c"))
+        out = Path(tmp) / f"{model_identifier}.so"
+        cmd = [cc, *CFLAGS, f"-ffile-prefix-map={tmp}=.", "-I.", *c_files, "-o", str(out), "-lm"]
+        proc = subprocess.run(cmd, cwd=src, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise BuildError(f"{compiler} failed on {model_identifier}:\n{proc.stderr.strip()}")
+        return out.read_bytes()
+
+
+def write_zip(entries: dict[str, bytes], path: Path) -> None:
+    """Deterministic zip: sorted entries, fixed dates and permissions, atomic rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+            for name in sorted(entries):
+                info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
+                info.compress_type = zipfile.ZIP_DEFLATED
+                info.external_attr = (0o755 if name.endswith(".so") else 0o644) << 16
+                info.create_system = 3
+                zf.writestr(info, entries[name])
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def build_fmu(component: Component, fmi_version: int, path: Path, compiler: str = "gcc") -> Path:
+    """Render, compile and pack ``component`` as an FMI ``fmi_version`` FMU at ``path``."""
+    if fmi_version not in (2, 3):
+        raise ValueError("fmi_version must be 2 or 3")
+    rendered = render(component, fmi_version)
+    binary = compile_sources(rendered.files, component.model_identifier, compiler)
+    entries = {name: text.encode() for name, text in rendered.files.items()}
+    entries[f"binaries/{PLATFORM[fmi_version]}/{component.model_identifier}.so"] = binary
+    write_zip(entries, Path(path))
+    return Path(path)

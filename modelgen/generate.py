@@ -1,0 +1,89 @@
+"""``modelgen generate``: C sources and FMUs of a robot, with a manifest.
+
+Writes into ``DIR`` (default ``generated/<robot>/``)::
+
+    c/<robot>_dynamics.c, c/<robot>_dynamics.h   model functions D, C, φ, Y, Y_b (C99)
+    fmi2/<robot>_plant.fmu, fmi3/<robot>_plant.fmu   (``--fmi both``; else DIR/<robot>_plant.fmu)
+    manifest.json                                   what was generated from what, with SHA-256 hashes
+
+Everything is built in a temporary sibling folder and moved into place at the
+end, so a failure leaves ``DIR`` as it was.  Generation is reproducible:
+the same robot file gives byte-identical files.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from . import __version__
+from .checks import run_checks
+from .dynamics import ModelCheckError, derive
+from .loaders import load_robot
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def generate(
+    robot_path: str | Path,
+    out_dir: str | Path | None = None,
+    fmi: str = "both",
+    progress: Callable[[str], None] | None = None,
+) -> dict:
+    """Generate C code and FMUs for the robot at ``robot_path``; return the manifest."""
+    from .fmu.build import build_fmu
+    from .fmu.plant import plant_component
+
+    say = progress or (lambda _msg: None)
+    if fmi not in ("2", "3", "both"):
+        raise ValueError("fmi must be '2', '3' or 'both'")
+    robot_path = Path(robot_path)
+    robot = load_robot(robot_path)
+    out = Path(out_dir) if out_dir is not None else Path("generated") / robot.name
+    say(f"[1/4] deriving {robot.name} ({robot.dof} joints)")
+    model = derive(robot, check=False)
+    failed = [c for c in run_checks(model, samples=10) if not c.passed]
+    if failed:
+        raise ModelCheckError(f"{robot_path}: check '{failed[0].name}' failed; nothing generated")
+    say("[2/4] emitting C model functions")
+    plant = plant_component(robot)
+    versions = [2, 3] if fmi == "both" else [int(fmi)]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        files: dict[str, bytes] = {}
+        comp = plant.component
+        for name, text in comp.extra_sources.items():
+            files[f"c/{name}"] = text.encode()
+        for k, version in enumerate(versions):
+            say(f"[{3 + k}/{2 + len(versions)}] building FMI {version}.0 plant FMU")
+            rel = f"fmi{version}/{comp.model_identifier}.fmu" if fmi == "both" else f"{comp.model_identifier}.fmu"
+            build_fmu(comp, version, tmp / rel)
+            files[rel] = (tmp / rel).read_bytes()
+        for rel, data in files.items():
+            path = tmp / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            if not path.exists():
+                path.write_bytes(data)
+        manifest = {
+            "generator": f"teleop-fmi modelgen {__version__}",
+            "robot": robot.name,
+            "source": {"path": robot_path.name, "sha256": _sha256(robot_path.read_bytes())},
+            "fmi": fmi,
+            "outputs": {rel: _sha256(data) for rel, data in sorted(files.items())},
+        }
+        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    say(f"done: {out}")
+    return manifest

@@ -1,0 +1,333 @@
+/* fmi3_abi.h - the FMI 3.0 binary interface as our FMUs export it.
+ *
+ * Written for this project from the FMI 3.0 specification (types, enums,
+ * callback types and the prototypes of every FMI 3.0 function).  Each FMU is
+ * its own shared library, so the functions carry the standard names without a
+ * model-identifier prefix and are exported with default visibility.
+ *
+ * C99; needs nothing beyond <stddef.h> and <stdint.h>.
+ */
+#ifndef FMI3_ABI_H
+#define FMI3_ABI_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#ifndef FMI3_Export
+#if defined(_WIN32) || defined(__CYGWIN__)
+#define FMI3_Export __declspec(dllexport)
+#elif defined(__GNUC__)
+#define FMI3_Export __attribute__((visibility("default")))
+#else
+#define FMI3_Export
+#endif
+#endif
+
+#define fmi3Version "3.0"
+
+/* ---- Basic types ------------------------------------------------------- */
+
+typedef void *fmi3Instance;            /* the FMU's instance data */
+typedef void *fmi3InstanceEnvironment; /* the importer's data, handed back in callbacks */
+typedef void *fmi3FMUState;            /* a saved FMU state */
+typedef uint32_t fmi3ValueReference;
+
+typedef float fmi3Float32;
+typedef double fmi3Float64;
+typedef int8_t fmi3Int8;
+typedef uint8_t fmi3UInt8;
+typedef int16_t fmi3Int16;
+typedef uint16_t fmi3UInt16;
+typedef int32_t fmi3Int32;
+typedef uint32_t fmi3UInt32;
+typedef int64_t fmi3Int64;
+typedef uint64_t fmi3UInt64;
+
+#ifdef __cplusplus
+typedef bool fmi3Boolean;
+#else
+typedef _Bool fmi3Boolean; /* C99 bool, without <stdbool.h> */
+#endif
+typedef char fmi3Char;
+typedef const fmi3Char *fmi3String;
+typedef uint8_t fmi3Byte;
+typedef const fmi3Byte *fmi3Binary;
+typedef fmi3Boolean fmi3Clock;
+
+#define fmi3True ((fmi3Boolean)1)
+#define fmi3False ((fmi3Boolean)0)
+#define fmi3ClockActive fmi3True
+#define fmi3ClockInactive fmi3False
+
+/* ---- Enumerations ------------------------------------------------------ */
+
+typedef enum {
+    fmi3OK = 0,
+    fmi3Warning = 1,
+    fmi3Discard = 2,
+    fmi3Error = 3,
+    fmi3Fatal = 4
+} fmi3Status;
+
+typedef enum {
+    fmi3ModelExchange,
+    fmi3CoSimulation,
+    fmi3ScheduledExecution
+} fmi3Type;
+
+typedef enum {
+    fmi3Independent,
+    fmi3Constant,
+    fmi3Fixed,
+    fmi3Tunable,
+    fmi3Discrete,
+    fmi3Dependent
+} fmi3DependencyKind;
+
+typedef enum {
+    fmi3IntervalNotYetKnown,
+    fmi3IntervalUnchanged,
+    fmi3IntervalChanged
+} fmi3IntervalQualifier;
+
+/* ---- Callbacks provided by the importer -------------------------------- */
+
+typedef void (*fmi3LogMessageCallback)(fmi3InstanceEnvironment instanceEnvironment, fmi3Status status,
+                                       fmi3String category, fmi3String message);
+
+typedef void (*fmi3IntermediateUpdateCallback)(fmi3InstanceEnvironment instanceEnvironment,
+                                               fmi3Float64 intermediateUpdateTime,
+                                               fmi3Boolean intermediateVariableSetRequested,
+                                               fmi3Boolean intermediateVariableGetAllowed,
+                                               fmi3Boolean intermediateStepFinished, fmi3Boolean canReturnEarly,
+                                               fmi3Boolean *earlyReturnRequested, fmi3Float64 *earlyReturnTime);
+
+typedef void (*fmi3ClockUpdateCallback)(fmi3InstanceEnvironment instanceEnvironment);
+
+typedef void (*fmi3LockPreemptionCallback)(void);
+typedef void (*fmi3UnlockPreemptionCallback)(void);
+
+/* ---- Inquire version number, set debug logging ------------------------- */
+
+FMI3_Export const char *fmi3GetVersion(void);
+
+FMI3_Export fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                                           const fmi3String categories[]);
+
+/* ---- Creation and destruction of instances ----------------------------- */
+
+FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                                      fmi3String resourcePath, fmi3Boolean visible,
+                                                      fmi3Boolean loggingOn,
+                                                      fmi3InstanceEnvironment instanceEnvironment,
+                                                      fmi3LogMessageCallback logMessage);
+
+FMI3_Export fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                                     fmi3String resourcePath, fmi3Boolean visible,
+                                                     fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
+                                                     fmi3Boolean earlyReturnAllowed,
+                                                     const fmi3ValueReference requiredIntermediateVariables[],
+                                                     size_t nRequiredIntermediateVariables,
+                                                     fmi3InstanceEnvironment instanceEnvironment,
+                                                     fmi3LogMessageCallback logMessage,
+                                                     fmi3IntermediateUpdateCallback intermediateUpdate);
+
+FMI3_Export fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+                                                           fmi3String resourcePath, fmi3Boolean visible,
+                                                           fmi3Boolean loggingOn,
+                                                           fmi3InstanceEnvironment instanceEnvironment,
+                                                           fmi3LogMessageCallback logMessage,
+                                                           fmi3ClockUpdateCallback clockUpdate,
+                                                           fmi3LockPreemptionCallback lockPreemption,
+                                                           fmi3UnlockPreemptionCallback unlockPreemption);
+
+FMI3_Export void fmi3FreeInstance(fmi3Instance instance);
+
+/* ---- Initialization, events, termination, reset ------------------------ */
+
+FMI3_Export fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
+                                                   fmi3Float64 tolerance, fmi3Float64 startTime,
+                                                   fmi3Boolean stopTimeDefined, fmi3Float64 stopTime);
+FMI3_Export fmi3Status fmi3ExitInitializationMode(fmi3Instance instance);
+FMI3_Export fmi3Status fmi3EnterEventMode(fmi3Instance instance);
+FMI3_Export fmi3Status fmi3Terminate(fmi3Instance instance);
+FMI3_Export fmi3Status fmi3Reset(fmi3Instance instance);
+
+/* ---- Getting variable values ------------------------------------------- */
+
+FMI3_Export fmi3Status fmi3GetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                      size_t nValueReferences, fmi3Float32 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                      size_t nValueReferences, fmi3Float64 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, fmi3Int8 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, fmi3UInt8 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, fmi3Int16 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, fmi3UInt16 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, fmi3Int32 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, fmi3UInt32 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, fmi3Int64 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, fmi3UInt64 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                      size_t nValueReferences, fmi3Boolean values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, fmi3String values[], size_t nValues);
+FMI3_Export fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
+                                     size_t nValues);
+FMI3_Export fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, fmi3Clock values[]);
+
+/* ---- Setting variable values ------------------------------------------- */
+
+FMI3_Export fmi3Status fmi3SetFloat32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                      size_t nValueReferences, const fmi3Float32 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                      size_t nValueReferences, const fmi3Float64 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, const fmi3Int8 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3UInt8 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3Int16 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetUInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, const fmi3UInt16 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3Int32 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, const fmi3UInt32 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3Int64 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, const fmi3UInt64 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                      size_t nValueReferences, const fmi3Boolean values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, const fmi3String values[], size_t nValues);
+FMI3_Export fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                     size_t nValueReferences, const size_t valueSizes[], const fmi3Binary values[],
+                                     size_t nValues);
+FMI3_Export fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3Clock values[]);
+
+/* ---- Variable dependency information ----------------------------------- */
+
+FMI3_Export fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
+                                                           fmi3ValueReference valueReference,
+                                                           size_t *nDependencies);
+FMI3_Export fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
+                                                   size_t elementIndicesOfDependent[],
+                                                   fmi3ValueReference independents[],
+                                                   size_t elementIndicesOfIndependents[],
+                                                   fmi3DependencyKind dependencyKinds[], size_t nDependencies);
+
+/* ---- Getting and setting the internal FMU state ------------------------ */
+
+FMI3_Export fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState);
+FMI3_Export fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState);
+FMI3_Export fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState);
+FMI3_Export fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size);
+FMI3_Export fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
+                                             fmi3Byte serializedState[], size_t size);
+FMI3_Export fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
+                                               size_t size, fmi3FMUState *FMUState);
+
+/* ---- Partial derivatives ----------------------------------------------- */
+
+FMI3_Export fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
+                                                    size_t nUnknowns, const fmi3ValueReference knowns[],
+                                                    size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+                                                    fmi3Float64 sensitivity[], size_t nSensitivity);
+FMI3_Export fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
+                                                size_t nUnknowns, const fmi3ValueReference knowns[],
+                                                size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+                                                fmi3Float64 sensitivity[], size_t nSensitivity);
+
+/* ---- Configuration and reconfiguration mode ---------------------------- */
+
+FMI3_Export fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance);
+FMI3_Export fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance);
+
+/* ---- Clocks ------------------------------------------------------------ */
+
+FMI3_Export fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                              size_t nValueReferences, fmi3Float64 intervals[],
+                                              fmi3IntervalQualifier qualifiers[]);
+FMI3_Export fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                               size_t nValueReferences, fmi3UInt64 counters[],
+                                               fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[]);
+FMI3_Export fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                           size_t nValueReferences, fmi3Float64 shifts[]);
+FMI3_Export fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                            size_t nValueReferences, fmi3UInt64 counters[],
+                                            fmi3UInt64 resolutions[]);
+FMI3_Export fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                              size_t nValueReferences, const fmi3Float64 intervals[]);
+FMI3_Export fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                               size_t nValueReferences, const fmi3UInt64 counters[],
+                                               const fmi3UInt64 resolutions[]);
+FMI3_Export fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                           size_t nValueReferences, const fmi3Float64 shifts[]);
+FMI3_Export fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                            size_t nValueReferences, const fmi3UInt64 counters[],
+                                            const fmi3UInt64 resolutions[]);
+
+FMI3_Export fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance);
+FMI3_Export fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                                fmi3Boolean *terminateSimulation,
+                                                fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                                fmi3Boolean *valuesOfContinuousStatesChanged,
+                                                fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime);
+
+/* ---- Model Exchange ---------------------------------------------------- */
+
+FMI3_Export fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance);
+FMI3_Export fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
+                                                   fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                                   fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation);
+FMI3_Export fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time);
+FMI3_Export fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+                                               size_t nContinuousStates);
+FMI3_Export fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+                                                         size_t nContinuousStates);
+FMI3_Export fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
+                                              size_t nEventIndicators);
+FMI3_Export fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
+                                               size_t nContinuousStates);
+FMI3_Export fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
+                                                         size_t nContinuousStates);
+FMI3_Export fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators);
+FMI3_Export fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates);
+
+/* ---- Co-Simulation ----------------------------------------------------- */
+
+FMI3_Export fmi3Status fmi3EnterStepMode(fmi3Instance instance);
+FMI3_Export fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                                size_t nValueReferences, const fmi3Int32 orders[],
+                                                fmi3Float64 values[], size_t nValues);
+FMI3_Export fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
+                                  fmi3Float64 communicationStepSize, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                  fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
+                                  fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime);
+
+/* ---- Scheduled Execution ----------------------------------------------- */
+
+FMI3_Export fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
+                                                  fmi3Float64 activationTime);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* FMI3_ABI_H */

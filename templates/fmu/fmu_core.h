@@ -1,0 +1,91 @@
+/* fmu_core.h - the generic co-simulation layer shared by FMI 2.0 and FMI 3.0.
+ *
+ * Written once (rendered verbatim into every FMU's sources/).  The standard's
+ * entry points (fmi2_functions.c, fmi3_functions.c) translate their types to
+ * the calls below; the per-model part is config.h (value references, the
+ * ModelData struct, the variable table) and model.c (the equations:
+ * model_defaults, model_initialize, model_step).
+ *
+ * Every entry point first checks that the call is allowed in the current
+ * state (a bit mask per function) and returns FMU_ERROR with a log message
+ * otherwise.  No memory is allocated after instantiation.
+ */
+#ifndef FMU_CORE_H
+#define FMU_CORE_H
+
+#include <stddef.h>
+
+#include "config.h"
+
+typedef enum { FMU_OK = 0, FMU_WARNING = 1, FMU_DISCARD = 2, FMU_ERROR = 3, FMU_FATAL = 4 } FmuStatus;
+
+typedef enum {
+    STATE_INSTANTIATED = 1 << 0,
+    STATE_INITIALIZATION = 1 << 1,
+    STATE_STEP_COMPLETE = 1 << 2,
+    STATE_TERMINATED = 1 << 3,
+    STATE_ERROR = 1 << 4,
+    STATE_FATAL = 1 << 5
+} FmuState;
+
+#define STATES_ANY (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_TERMINATED | STATE_ERROR)
+#define STATES_GET (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_TERMINATED | STATE_ERROR)
+
+/* Variable kinds of the table in config.h: causality and variability.  ModelData
+ * (config.h) must have a field "double time", kept equal to the FMU time. */
+typedef enum { CAUS_PARAMETER, CAUS_INPUT, CAUS_OUTPUT, CAUS_LOCAL, CAUS_INDEPENDENT } FmuCausality;
+typedef enum { VAR_CONSTANT, VAR_FIXED, VAR_TUNABLE, VAR_DISCRETE, VAR_CONTINUOUS } FmuVariability;
+
+typedef struct {
+    unsigned int vr;
+    const char *name;
+    FmuCausality causality;
+    FmuVariability variability;
+    size_t offset; /* offsetof(ModelData, field) */
+} FmuRealVariable;
+
+struct FmuInstance;
+
+/* Host logger: one complete message per call. */
+typedef void (*FmuLogger)(const struct FmuInstance *instance, FmuStatus status, const char *category,
+                          const char *message);
+
+typedef struct FmuInstance {
+    char name[128];
+    FmuState state;
+    double time;
+    double start_time;
+    int logging_on;
+    FmuLogger logger;
+    const void *host;          /* the FMI version's callback data (opaque here) */
+    void *host_environment;    /* fmi2ComponentEnvironment / fmi3InstanceEnvironment */
+    void (*free_memory)(void *);
+    ModelData data;            /* parameters, inputs, outputs, internal states */
+    ModelData defaults;        /* restored by fmu_reset */
+} FmuInstance;
+
+/* The variable table and the per-model callbacks (config.h / model.c). */
+extern const FmuRealVariable FMU_REAL_VARIABLES[FMU_N_REALS];
+void model_defaults(ModelData *data);
+FmuStatus model_initialize(FmuInstance *instance);
+FmuStatus model_step(FmuInstance *instance, double time, double step);
+
+/* Generic layer (fmu_core.c). */
+FmuInstance *fmu_instantiate(const char *name, const char *token, const char *resource_location, FmuLogger logger,
+                             const void *host, void *host_environment, int logging_on,
+                             void *(*calloc_fn)(size_t, size_t), void (*free_fn)(void *));
+void fmu_free(FmuInstance *instance);
+void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category, const char *format, ...);
+int fmu_allowed(FmuInstance *instance, const char *function, int states);
+FmuStatus fmu_setup(FmuInstance *instance, double start_time);
+FmuStatus fmu_enter_initialization(FmuInstance *instance);
+FmuStatus fmu_exit_initialization(FmuInstance *instance);
+FmuStatus fmu_terminate(FmuInstance *instance);
+FmuStatus fmu_reset(FmuInstance *instance);
+FmuStatus fmu_get_real(FmuInstance *instance, const unsigned int vr[], size_t n, double value[]);
+FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n, const double value[]);
+FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step);
+FmuStatus fmu_no_variables(FmuInstance *instance, const char *function, size_t n);
+FmuStatus fmu_unsupported(FmuInstance *instance, const char *function);
+
+#endif /* FMU_CORE_H */

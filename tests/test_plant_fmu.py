@@ -1,0 +1,206 @@
+"""Plant FMUs (FMI 2.0 and 3.0): standard conformance, accuracy, error handling, reproducibility."""
+
+from __future__ import annotations
+
+import functools
+import shutil
+from pathlib import Path
+
+import fmpy
+import numpy as np
+import pytest
+from conftest import EXAMPLES
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+from fmpy.model_description import read_model_description
+from fmpy.validation import validate_fmu
+from scipy.integrate import solve_ivp
+
+import modelgen
+from modelgen.fmu.build import build_fmu
+from modelgen.fmu.plant import plant_component
+from modelgen.generate import generate
+
+pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """planar2 and puma560 plant FMUs in both versions, built once."""
+    out = tmp_path_factory.mktemp("fmus")
+    built = {}
+    for name in ("planar2", "puma560"):
+        robot = modelgen.load_robot(EXAMPLES / f"{name}.yaml")
+        comp = plant_component(robot).component
+        for version in (2, 3):
+            built[name, version] = build_fmu(comp, version, out / f"fmi{version}" / f"{name}_plant.fmu")
+    return built
+
+
+class Plant:
+    """Minimal fmpy low-level driver of a plant FMU."""
+
+    def __init__(self, path: Path, start: dict[str, float] | None = None):
+        self.md = read_model_description(str(path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.unzipped = fmpy.extract(str(path))
+        cls = FMU2Slave if self.md.fmiVersion == "2.0" else FMU3Slave
+        self.fmu = cls(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipped,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="plant",
+        )
+        self.fmi3 = self.md.fmiVersion == "3.0"
+        self.fmu.instantiate()
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=0.0)
+        else:
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+        if start:
+            self.set(start)
+        self.fmu.exitInitializationMode()
+        self.t = 0.0
+
+    def set(self, values: dict[str, float]) -> None:
+        refs = [self.vr[k] for k in values]
+        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(refs, list(values.values()))
+
+    def get(self, names: list[str]) -> np.ndarray:
+        refs = [self.vr[k] for k in names]
+        return np.array((self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal)(refs))
+
+    def step(self, h: float) -> None:
+        self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
+        self.t += h
+
+    def close(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipped, ignore_errors=True)
+
+
+def torque_profile(n: int, t: float) -> np.ndarray:
+    """Piecewise-constant torques, switching at 0.5 s, 1.0 s, 1.5 s."""
+    k = min(int(t / 0.5 + 1e-9), 3)
+    base = np.array([3.0, -1.0, 2.0, 0.02, -0.01, 0.005, 0.01][:n])  # wrist torques sized to wrist inertias
+    return base * (1.0, -0.5, 1.5, -1.0)[k]
+
+
+def reference(robot_file: str, q0: np.ndarray, T: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """q(T) and q̇(T) by solve_ivp (rtol 1e-12) on num.forward_dynamics, segment by segment."""
+    return _reference(robot_file, tuple(q0), T)
+
+
+@functools.cache
+def _reference(robot_file: str, q0: tuple[float, ...], T: float) -> tuple[np.ndarray, np.ndarray]:
+    model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file), check=False)
+    num = model.numeric()
+    n = model.n
+    x = np.concatenate([np.array(q0), np.zeros(n)])
+    for a in (0.0, 0.5, 1.0, 1.5):
+        tau = torque_profile(n, a + 1e-6)
+        sol = solve_ivp(
+            lambda t, y, tau=tau: np.concatenate([y[n:], num.forward_dynamics(y[:n], y[n:], tau)]),
+            (a, min(a + 0.5, T)),
+            x,
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-12,
+        )
+        x = sol.y[:, -1]
+    return x[:n], x[n:]
+
+
+def simulate(path: Path, n: int, q0: np.ndarray, h: float, solver_step: float | None = None, T: float = 2.0):
+    start = {f"q0[{i + 1}]": q0[i] for i in range(n)}
+    if solver_step is not None:
+        start["solver_step"] = solver_step
+    plant = Plant(path, start)
+    names_tau = [f"tau[{i + 1}]" for i in range(n)]
+    for k in range(round(T / h)):
+        plant.set(dict(zip(names_tau, torque_profile(n, k * h + 1e-9))))
+        plant.step(h)
+    q = plant.get([f"q[{i + 1}]" for i in range(n)])
+    qd = plant.get([f"qd[{i + 1}]" for i in range(n)])
+    plant.close()
+    return q, qd
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name", ["planar2", "puma560"])
+def test_fmpy_validate(fmus, name, version):
+    assert validate_fmu(str(fmus[name, version])) == []
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name,n", [("planar2", 2), ("puma560", 6)])
+def test_default_solver_step_reproduces_true_motion(fmus, name, n, version):
+    """1 ms communication step, default solver step: |q − q_ref| ≤ 1e-6 rad over 2 s."""
+    q0 = np.linspace(0.2, -0.4, n)
+    q_ref, qd_ref = reference(f"{name}.yaml", q0)
+    q, qd = simulate(fmus[name, version], n, q0, 1e-3)
+    assert np.abs(q - q_ref).max() < 1e-6
+    assert np.abs(qd - qd_ref).max() < 1e-5
+
+
+def test_rk4_error_is_fourth_order(fmus):
+    q0 = np.array([0.2, -0.4])
+    q_ref, _ = reference("planar2.yaml", q0)
+    errors = [
+        np.abs(simulate(fmus["planar2", 2], 2, q0, 0.01, solver_step=s)[0] - q_ref).max()
+        for s in (0.005, 0.0025, 0.00125)
+    ]
+    orders = np.log2([errors[0] / errors[1], errors[1] / errors[2]])
+    # measured here: 4.4 then 4.2, approaching 4 from above as the step shrinks
+    assert 3.7 < orders[-1] < 4.5 and orders[0] > orders[-1] - 0.1, (errors, orders)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_nan_input_and_wrong_calls_are_errors_not_crashes(fmus, version):
+    plant = Plant(fmus["planar2", version])
+    with pytest.raises(FMICallException) as err:
+        plant.set({"tau[1]": float("nan")})
+    assert err.value.status == 3  # fmi2Error / fmi3Error
+    plant.close()
+    plant = Plant(fmus["planar2", version])
+    with pytest.raises(FMICallException):
+        plant.set({"q[1]": 1.0})  # outputs are not settable
+    plant.close()
+    plant = Plant(fmus["planar2", version])
+    with pytest.raises(FMICallException):
+        plant.fmu.doStep(currentCommunicationPoint=5.0, communicationStepSize=1e-3)  # wrong time
+    plant.close()
+
+
+def test_parameters_change_the_dynamics(fmus):
+    """A heavier forearm (M2 = 2 kg) falls differently; solve_ivp with the same override agrees."""
+    n = 2
+    q0 = np.array([0.2, -0.4])
+    plant = Plant(fmus["planar2", 2], {"M2": 2.0, "q0[1]": q0[0], "q0[2]": q0[1]})
+    for _ in range(500):
+        plant.step(1e-3)
+    q = plant.get(["q[1]", "q[2]"])
+    plant.close()
+    num = modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml"), check=False).numeric(M2=2.0)
+    sol = solve_ivp(
+        lambda t, y: np.concatenate([y[n:], num.forward_dynamics(y[:n], y[n:], np.zeros(n))]),
+        (0, 0.5),
+        np.concatenate([q0, np.zeros(n)]),
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(q, sol.y[:n, -1], atol=1e-8)
+
+
+def test_generate_is_byte_identical_and_writes_a_manifest(tmp_path):
+    a = generate(EXAMPLES / "planar2.yaml", tmp_path / "a", "both")
+    b = generate(EXAMPLES / "planar2.yaml", tmp_path / "b", "both")
+    assert a == b
+    for rel in a["outputs"]:
+        assert (tmp_path / "a" / rel).read_bytes() == (tmp_path / "b" / rel).read_bytes()
+    assert set(a["outputs"]) >= {"fmi2/planar2_plant.fmu", "fmi3/planar2_plant.fmu", "c/planar2_dynamics.c"}
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folders left
