@@ -95,6 +95,7 @@ FmuStatus fmu_exit_initialization(FmuInstance *instance) {
         return status;
     }
     instance->state = STATE_STEP_COMPLETE;
+    instance->inputs_changed = 0;
     return status;
 }
 
@@ -130,6 +131,14 @@ FmuStatus fmu_get_real(FmuInstance *instance, const unsigned int vr[], size_t n,
     if (n > 0 && (vr == NULL || value == NULL)) {
         fmu_log(instance, FMU_ERROR, "logStatusError", "GetReal: NULL array");
         return FMU_ERROR;
+    }
+    if (instance->inputs_changed && instance->state != STATE_ERROR) {
+        FmuStatus status = model_outputs(instance);
+        if (status > FMU_WARNING) {
+            instance->state = STATE_ERROR;
+            return status;
+        }
+        instance->inputs_changed = 0;
     }
     for (i = 0; i < n; i++) {
         const FmuRealVariable *var = find_real(instance, vr[i], "GetReal");
@@ -174,6 +183,7 @@ FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n,
             return FMU_ERROR;
         }
         *real_slot(instance, var) = value[i];
+        instance->inputs_changed = 1;
     }
     return FMU_OK;
 }

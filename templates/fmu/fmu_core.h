@@ -56,6 +56,7 @@ typedef struct FmuInstance {
     double time;
     double start_time;
     int logging_on;
+    int inputs_changed;        /* set by fmu_set_real, cleared after model_outputs */
     FmuLogger logger;
     const void *host;          /* the FMI version's callback data (opaque here) */
     void *host_environment;    /* fmi2ComponentEnvironment / fmi3InstanceEnvironment */
@@ -69,6 +70,9 @@ extern const FmuRealVariable FMU_REAL_VARIABLES[FMU_N_REALS];
 void model_defaults(ModelData *data);
 FmuStatus model_initialize(FmuInstance *instance);
 FmuStatus model_step(FmuInstance *instance, double time, double step);
+/* Recompute outputs that depend directly on inputs (direct feedthrough); called
+ * by fmu_get_real when inputs or parameters were set since the last call. */
+FmuStatus model_outputs(FmuInstance *instance);
 
 /* Generic layer (fmu_core.c). */
 FmuInstance *fmu_instantiate(const char *name, const char *token, const char *resource_location, FmuLogger logger,
