@@ -6,15 +6,12 @@ import functools
 import shutil
 from pathlib import Path
 
-import fmpy
 import numpy as np
 import pytest
 from conftest import EXAMPLES
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave
-from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
+from fmu_driver import FmuDriver as Plant
 from scipy.integrate import solve_ivp
 
 import modelgen
@@ -36,50 +33,6 @@ def fmus(tmp_path_factory):
         for version in (2, 3):
             built[name, version] = build_fmu(comp, version, out / f"fmi{version}" / f"{name}_plant.fmu")
     return built
-
-
-class Plant:
-    """Minimal fmpy low-level driver of a plant FMU."""
-
-    def __init__(self, path: Path, start: dict[str, float] | None = None):
-        self.md = read_model_description(str(path))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.unzipped = fmpy.extract(str(path))
-        cls = FMU2Slave if self.md.fmiVersion == "2.0" else FMU3Slave
-        self.fmu = cls(
-            guid=self.md.guid,
-            unzipDirectory=self.unzipped,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName="plant",
-        )
-        self.fmi3 = self.md.fmiVersion == "3.0"
-        self.fmu.instantiate()
-        if self.fmi3:
-            self.fmu.enterInitializationMode(startTime=0.0)
-        else:
-            self.fmu.setupExperiment(startTime=0.0)
-            self.fmu.enterInitializationMode()
-        if start:
-            self.set(start)
-        self.fmu.exitInitializationMode()
-        self.t = 0.0
-
-    def set(self, values: dict[str, float]) -> None:
-        refs = [self.vr[k] for k in values]
-        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(refs, list(values.values()))
-
-    def get(self, names: list[str]) -> np.ndarray:
-        refs = [self.vr[k] for k in names]
-        return np.array((self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal)(refs))
-
-    def step(self, h: float) -> None:
-        self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
-        self.t += h
-
-    def close(self) -> None:
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        shutil.rmtree(self.unzipped, ignore_errors=True)
 
 
 def torque_profile(n: int, t: float) -> np.ndarray:

@@ -1,0 +1,56 @@
+"""A small fmpy low-level driver for the tests (FMI 2.0 and 3.0 co-simulation FMUs)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import fmpy
+import numpy as np
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+from fmpy.model_description import read_model_description
+
+
+class FmuDriver:
+    """Instantiate, initialise (with start values), set/get by name, step, close."""
+
+    def __init__(self, path: Path, start: dict[str, float] | None = None):
+        self.md = read_model_description(str(path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.unzipped = fmpy.extract(str(path))
+        cls = FMU2Slave if self.md.fmiVersion == "2.0" else FMU3Slave
+        self.fmu = cls(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipped,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="plant",
+        )
+        self.fmi3 = self.md.fmiVersion == "3.0"
+        self.fmu.instantiate()
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=0.0)
+        else:
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+        if start:
+            self.set(start)
+        self.fmu.exitInitializationMode()
+        self.t = 0.0
+
+    def set(self, values: dict[str, float]) -> None:
+        refs = [self.vr[k] for k in values]
+        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(refs, list(values.values()))
+
+    def get(self, names: list[str]) -> np.ndarray:
+        refs = [self.vr[k] for k in names]
+        return np.array((self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal)(refs))
+
+    def step(self, h: float) -> None:
+        self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
+        self.t += h
+
+    def close(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipped, ignore_errors=True)
