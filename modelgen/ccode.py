@@ -159,6 +159,7 @@ def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str
         void <robot>_D(const double q[n], const double theta_std[10n], const double geo[g], double D[n*n]);
         void <robot>_C(const double q[n], const double qd[n], ..., double C[n*n]);
         void <robot>_phi(const double q[n], ..., double phi[n]);
+        void <robot>_h(const double q[n], const double qd[n], ..., double h[n]);   /* C(q, qd) qd + phi */
         void <robot>_Y(const double q[n], const double qd[n], const double v[n], const double vd[n],
                        const double geo[g], double Y[n*r]);
         void <robot>_Yb(... same ..., double Yb[n*nb]);
@@ -174,8 +175,11 @@ def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str
     Y = model.lumped_Y if lumped else model.Y_std_compact
     base = model.base
     Yb = sp.Matrix.hstack(*[Y[:, c] for c in base.independent])
+    h = sp.Matrix([model.tape.leaf(sum((model.C_compact[k, j] * model.qd[j] for j in range(model.n)), sp.Integer(0))
+                                   + model.phi_compact[k]) for k in range(model.n)])
     return {
         "D": c_function(f"{prefix}_D", model, [q, th, geo], [("D", model.D_compact)]),
+        "h": c_function(f"{prefix}_h", model, [q, qd, th, geo], [("h", h)]),
         "C": c_function(f"{prefix}_C", model, [q, qd, th, geo], [("C", model.C_compact)]),
         "phi": c_function(f"{prefix}_phi", model, [q, th, geo], [("phi", model.phi_compact)]),
         "Y": c_function(f"{prefix}_Y", model, [q, qd, v, vd, geo], [("Y", Y)], use_cse=lumped),

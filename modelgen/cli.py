@@ -59,6 +59,15 @@ def _parser() -> argparse.ArgumentParser:
     gen.add_argument("--out", metavar="DIR", help="output folder (default generated/<robot>/)")
     gen.add_argument("--fmi", choices=["2", "3", "both"], default="both", help="FMI version(s) (default both)")
     gen.add_argument("--quiet", action="store_true", help="no progress messages")
+    bench = sub.add_parser(
+        "bench",
+        help="time the generated C model functions (ns per call, median)",
+        description="Compile the generated C model functions with a timing harness and report the median time "
+        "per call of D, C, phi, Y, forward and inverse dynamics.",
+    )
+    robot_args(bench)
+    bench.add_argument("--json", action="store_true", help='print {"robot": ..., "ns_per_call": {...}}')
+    bench.add_argument("--cflags", default="-O2", help="compiler flags (default -O2)")
     return parser
 
 
@@ -82,6 +91,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
         model = derive(robot, check=False)
+        if args.command == "bench":
+            from .bench import bench_model
+
+            times = bench_model(model, args.cflags)
+            if args.json:
+                print(json.dumps({"robot": robot.name, "ns_per_call": times}))
+            else:
+                print(f"{'function':<18}{'ns/call':>10}   ({robot.name}, {model.n} joints, {args.cflags})")
+                for name, value in times.items():
+                    print(f"{name:<18}{value:>10.1f}")
+            return 0
         if args.command == "derive":
             checks = run_checks(model, samples=10)
             if args.latex:

@@ -3,7 +3,11 @@
 Writes into ``DIR`` (default ``generated/<robot>/``)::
 
     c/<robot>_dynamics.c, c/<robot>_dynamics.h   model functions D, C, φ, Y, Y_b (C99)
-    fmi2/<robot>_plant.fmu, fmi3/<robot>_plant.fmu   (``--fmi both``; else DIR/<robot>_plant.fmu)
+    fmi2/<robot>_plant.fmu             the plant (Eqs. 3, 5, 50)
+    fmi2/<robot>_<law>.fmu             controllers: pd, pd_gravity, inverse_dynamics, slotine_li, robust_sigma,
+                                       robust_unmodeled_eq27|eq41|eq44
+    fmi2/<robot>_trajectory_<kind>.fmu trajectory generators: cubic, quintic, lspb, via, sine
+                                       (``--fmi both``: fmi2/ and fmi3/; else DIR/*.fmu)
     manifest.json                                   what was generated from what, with SHA-256 hashes
 
 Everything is built in a temporary sibling folder and moved into place at the
@@ -38,7 +42,9 @@ def generate(
 ) -> dict:
     """Generate C code and FMUs for the robot at ``robot_path``; return the manifest."""
     from .fmu.build import build_fmu
+    from .fmu.controllers import LAWS, STRUCTURES, controller_component
     from .fmu.plant import plant_component
+    from .fmu.trajectory import KINDS, trajectory_component
 
     say = progress or (lambda _msg: None)
     if fmi not in ("2", "3", "both"):
@@ -46,14 +52,21 @@ def generate(
     robot_path = Path(robot_path)
     robot = load_robot(robot_path)
     out = Path(out_dir) if out_dir is not None else Path("generated") / robot.name
-    say(f"[1/4] deriving {robot.name} ({robot.dof} joints)")
+    versions = [2, 3] if fmi == "both" else [int(fmi)]
+    steps = 2 + len(versions)
+    say(f"[1/{steps}] deriving {robot.name} ({robot.dof} joints)")
     model = derive(robot, check=False)
     failed = [c for c in run_checks(model, samples=10) if not c.passed]
     if failed:
         raise ModelCheckError(f"{robot_path}: check '{failed[0].name}' failed; nothing generated")
-    say("[2/4] emitting C model functions")
+    say(f"[2/{steps}] emitting C model functions and components")
     plant = plant_component(robot)
-    versions = [2, 3] if fmi == "both" else [int(fmi)]
+    components = [plant.component]
+    for law in LAWS:
+        for structure in STRUCTURES if law == "robust_unmodeled" else ("eq27",):
+            components.append(controller_component(robot, law, structure))
+    for kind in KINDS:
+        components.append(trajectory_component(kind, robot.dof, name=f"{robot.name}_trajectory"))
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
@@ -62,10 +75,11 @@ def generate(
         for name, text in comp.extra_sources.items():
             files[f"c/{name}"] = text.encode()
         for k, version in enumerate(versions):
-            say(f"[{3 + k}/{2 + len(versions)}] building FMI {version}.0 plant FMU")
-            rel = f"fmi{version}/{comp.model_identifier}.fmu" if fmi == "both" else f"{comp.model_identifier}.fmu"
-            build_fmu(comp, version, tmp / rel)
-            files[rel] = (tmp / rel).read_bytes()
+            say(f"[{3 + k}/{steps}] building {len(components)} FMI {version}.0 FMUs")
+            for c in components:
+                rel = f"fmi{version}/{c.model_identifier}.fmu" if fmi == "both" else f"{c.model_identifier}.fmu"
+                build_fmu(c, version, tmp / rel)
+                files[rel] = (tmp / rel).read_bytes()
         for rel, data in files.items():
             path = tmp / rel
             path.parent.mkdir(parents=True, exist_ok=True)

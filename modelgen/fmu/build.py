@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -30,7 +31,7 @@ GENERIC = {
     3: ("fmu_core.h", "fmu_core.c", "fmi3_abi.h", "fmi3_functions.c"),
 }
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
-CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
+CFLAGS = ["-std=c99", "-O2", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
 
@@ -143,24 +144,60 @@ def _build_description(model_identifier: str, c_files: list[str]) -> str:
     return "\n".join(lines)
 
 
+_OBJECTS: dict[str, bytes] = {}  # compiled object files by content hash, for this process
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
+
+
+def _object_key(name: str, sources: dict[str, str], compiler: str) -> str:
+    """Hash of a .c file, the local headers it includes (transitively) and the flags."""
+    digest = hashlib.sha256(" ".join([compiler, *CFLAGS]).encode())
+    seen: set[str] = set()
+    stack = [name]
+    while stack:
+        current = stack.pop()
+        if current in seen or current not in sources:
+            continue
+        seen.add(current)
+        digest.update(current.encode() + b"\0" + sources[current].encode() + b"\0")
+        stack.extend(_INCLUDE.findall(sources[current]))
+    return digest.hexdigest()
+
+
 def compile_sources(files: dict[str, str], model_identifier: str, compiler: str = "gcc") -> bytes:
-    """Compile the ``sources/`` of an FMU into a shared library; return its bytes."""
+    """Compile the ``sources/`` of an FMU into a shared library; return its bytes.
+
+    Each .c file is compiled separately; object files whose source and headers
+    are unchanged are reused within the process (the robot's model functions
+    are shared by all its FMUs), then everything is linked.
+    """
     cc = shutil.which(compiler)
     if cc is None:
         raise BuildError(f"C compiler {compiler!r} not found")
+    sources = {name.split("/", 1)[1]: text for name, text in files.items() if name.startswith("sources/")}
     with tempfile.TemporaryDirectory(prefix="modelgen-build-") as tmp:
         src = Path(tmp) / "sources"
         src.mkdir()
-        for name, text in files.items():
-            if name.startswith("sources/"):
-                (Path(tmp) / name).write_text(text)
-        c_files = sorted(str(p.name) for p in src.glob("*.c"))
-        out = Path(tmp) / f"{model_identifier}.so"
-        cmd = [cc, *CFLAGS, f"-ffile-prefix-map={tmp}=.", "-I.", *c_files, "-o", str(out), "-lm"]
+        for name, text in sources.items():
+            (src / name).write_text(text)
+        objects = []
+        for name in sorted(n for n in sources if n.endswith(".c")):
+            key = _object_key(name, sources, compiler)
+            obj = src / (name[:-2] + ".o")
+            if key not in _OBJECTS:
+                cmd = [cc, *CFLAGS, "-c", f"-ffile-prefix-map={tmp}=.", "-I.", name, "-o", obj.name]
+                proc = subprocess.run(cmd, cwd=src, capture_output=True, text=True)
+                if proc.returncode != 0:
+                    raise BuildError(f"{compiler} failed on {model_identifier}/{name}:\n{proc.stderr.strip()}")
+                _OBJECTS[key] = obj.read_bytes()
+            else:
+                obj.write_bytes(_OBJECTS[key])
+            objects.append(obj.name)
+        out = f"{model_identifier}.so"
+        cmd = [cc, "-shared", "-fPIC", *objects, "-o", out, "-lm"]
         proc = subprocess.run(cmd, cwd=src, capture_output=True, text=True)
         if proc.returncode != 0:
-            raise BuildError(f"{compiler} failed on {model_identifier}:\n{proc.stderr.strip()}")
-        return out.read_bytes()
+            raise BuildError(f"{compiler} could not link {model_identifier}:\n{proc.stderr.strip()}")
+        return (src / out).read_bytes()
 
 
 def write_zip(entries: dict[str, bytes], path: Path) -> None:

@@ -80,10 +80,10 @@ class Variable:
 
 @dataclass(frozen=True)
 class Field:
-    """A ``double`` (or ``double[size]``) member of ``ModelData``."""
+    """A ``double`` member of ``ModelData``, or ``double[size]`` when ``size`` is given (even 1)."""
 
     name: str
-    size: int = 1
+    size: int | None = None
     comment: str = ""
 
 

@@ -30,7 +30,17 @@ from ..dynamics import derive
 from ..spec import RobotSpec
 from .build import environment
 from .component import Component, Field, Variable
-from .plant import _joint_units, parametrize
+from .plant import _joint_units, parametrized_model
+
+_LUMPED: dict[int, tuple[RobotSpec, object]] = {}
+
+
+def _lumped_model(robot: RobotSpec):
+    hit = _LUMPED.get(id(robot))
+    if hit is None or hit[0] is not robot:
+        hit = (robot, derive(robot, check=False))
+        _LUMPED[id(robot)] = hit
+    return hit[1]
 
 LAWS = ("pd", "pd_gravity", "inverse_dynamics", "slotine_li", "robust_sigma", "robust_unmodeled")
 STRUCTURES = ("eq27", "eq41", "eq44")
@@ -51,9 +61,8 @@ def controller_component(robot: RobotSpec, law: str, structure: str = "eq27") ->
         raise ValueError(f"law must be one of {', '.join(LAWS)}")
     if structure not in STRUCTURES:
         raise ValueError(f"structure must be one of {', '.join(STRUCTURES)}")
-    robot_p = parametrize(robot)
-    model = derive(robot_p, check=False)
-    lumped = derive(robot, check=False) if robot.regressor == "lumped" else model
+    robot_p, model = parametrized_model(robot)
+    lumped = _lumped_model(robot) if robot.regressor == "lumped" else model
     n = model.n
     params = list(robot_p.parameters.values())
     index = {p.symbol: k for k, p in enumerate(params)}

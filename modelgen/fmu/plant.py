@@ -112,6 +112,20 @@ def _profile_code(index: int, profile: TimeProfile) -> str:
     return "\n".join(lines)
 
 
+_MODELS: dict[int, tuple[RobotSpec, RobotSpec, SymbolicModel]] = {}
+
+
+def parametrized_model(robot: RobotSpec) -> tuple[RobotSpec, SymbolicModel]:
+    """``parametrize(robot)`` and its derived model, computed once per robot object."""
+    hit = _MODELS.get(id(robot))
+    if hit is not None and hit[0] is robot:
+        return hit[1], hit[2]
+    robot_p = parametrize(robot)
+    model = derive(robot_p, check=False)
+    _MODELS[id(robot)] = (robot, robot_p, model)
+    return robot_p, model
+
+
 @dataclass(frozen=True)
 class PlantSources:
     """The plant component and the symbolic model it was made from."""
@@ -120,16 +134,24 @@ class PlantSources:
     model: SymbolicModel
 
 
+def dynamics_sources(robot_id: str, functions: dict[str, str]) -> tuple[str, str]:
+    """(header, source) of ``<robot>_dynamics`` holding only the given model functions."""
+    guard = f"{robot_id.upper()}_DYNAMICS_H"
+    prototypes = [text.split("\n", 1)[0] + ";" for text in functions.values()]
+    header = "\n".join([f"#ifndef {guard}", f"#define {guard}", "", *prototypes, "", "#endif", ""])
+    source = "\n".join([f'#include <math.h>\n\n#include "{robot_id}_dynamics.h"\n', *functions.values()])
+    return header, source
+
+
 def _joint_units(robot: RobotSpec, i: int) -> tuple[str, str, str, str]:
     if robot.joints[i].type == "prismatic":
         return "m", "m/s", "m/s2", "N"
     return "rad", "rad/s", "rad/s2", "N.m"
 
 
-def plant_component(robot: RobotSpec, model: SymbolicModel | None = None) -> PlantSources:
+def plant_component(robot: RobotSpec) -> PlantSources:
     """Build the plant :class:`Component` of ``robot``."""
-    robot_p = parametrize(robot)
-    model = model if model is not None and model.robot is robot_p else derive(robot_p, check=False)
+    robot_p, model = parametrized_model(robot)
     n = model.n
     params = list(robot_p.parameters.values())
     index = {p.symbol: k for k, p in enumerate(params)}
