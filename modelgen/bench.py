@@ -1,8 +1,8 @@
 """``modelgen bench``: time the generated C model functions in a C loop.
 
-Compiles ``<robot>_dynamics.c`` (D, h = C q̇ + φ, C, φ, Y) with a small
-harness that also implements forward dynamics (D q̈ = u − h by Cholesky)
-and inverse dynamics (u = D q̈ + h), calls each function on 1000
+Compiles ``<robot>_dynamics.c`` (D, h = C q̇ + φ by recursive Newton–Euler,
+C, φ, Y, forward dynamics D q̈ = u − h by Cholesky, inverse dynamics
+u = D q̈ + h) with a small timing harness, calls each function on 1000
 precomputed random states, and reports the median over 15 batches of the
 time per call in nanoseconds.  ``-O2`` by default (``--cflags`` to change).
 """
@@ -14,7 +14,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from .ccode import model_functions
+from .ccode import model_functions, prototype
 from .dynamics import SymbolicModel
 
 HARNESS = r"""
@@ -34,46 +34,6 @@ static double X[SAMPLES][4 * N];
 static const double THETA[NTH] = { @THETA@ };
 static const double GEO[NG] = { @GEO@ };
 static volatile double sink;
-static int cholesky_solve(double A[N * N], double b[N]) {
-    int i, j, k;
-    for (j = 0; j < N; j++) {
-        double s = A[j * N + j];
-        for (k = 0; k < j; k++) s -= A[j * N + k] * A[j * N + k];
-        if (!(s > 0.0)) return -1;
-        A[j * N + j] = sqrt(s);
-        for (i = j + 1; i < N; i++) {
-            double r = A[i * N + j];
-            for (k = 0; k < j; k++) r -= A[i * N + k] * A[j * N + k];
-            A[i * N + j] = r / A[j * N + j];
-        }
-    }
-    for (i = 0; i < N; i++) {
-        double r = b[i];
-        for (k = 0; k < i; k++) r -= A[i * N + k] * b[k];
-        b[i] = r / A[i * N + i];
-    }
-    for (i = N - 1; i >= 0; i--) {
-        double r = b[i];
-        for (k = i + 1; k < N; k++) r -= A[k * N + i] * b[k];
-        b[i] = r / A[i * N + i];
-    }
-    return 0;
-}
-static void fd(const double *x, double qdd[N]) {
-    double M[N * N], h[N];
-    int i;
-    @P@_D(x, THETA, GEO, M);
-    @P@_h(x, x + N, THETA, GEO, h);
-    for (i = 0; i < N; i++) qdd[i] = x[3 * N + i] - h[i];
-    cholesky_solve(M, qdd);
-}
-static void id(const double *x, double u[N]) {
-    double M[N * N], h[N];
-    int i, j;
-    @P@_D(x, THETA, GEO, M);
-    @P@_h(x, x + N, THETA, GEO, h);
-    for (i = 0; i < N; i++) { double r = h[i]; for (j = 0; j < N; j++) r += M[i * N + j] * x[2 * N + j]; u[i] = r; }
-}
 static int cmp(const void *a, const void *b) {
     double d = *(const double *)a - *(const double *)b;
     return (d > 0) - (d < 0);
@@ -93,8 +53,8 @@ int main(void) {
     BENCH("C", @P@_C(x, x + N, THETA, GEO, out));
     BENCH("phi", @P@_phi(x, THETA, GEO, out));
     BENCH("Y", @P@_Y(x, x + N, x + N, x + 2 * N, GEO, out));
-    BENCH("forward_dynamics", fd(x, out));
-    BENCH("inverse_dynamics", id(x, out));
+    BENCH("forward_dynamics", @P@_forward_dynamics(x, x + N, x + 3 * N, THETA, GEO, out));
+    BENCH("inverse_dynamics", @P@_inverse_dynamics(x, x + N, x + 2 * N, THETA, GEO, out));
     return sink == 12345.678;
 }
 """
@@ -105,7 +65,7 @@ def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str = "gcc"
     prefix = "bench"
     functions = model_functions(model, prefix=prefix)
     num = model.numeric()
-    header = "\n".join(text.split("\n", 1)[0] + ";" for text in functions.values())
+    header = "\n".join(prototype(text) for text in functions.values())
     code = "#include <math.h>\n" + "\n".join(functions.values())
     Y = model.lumped_Y if model.lumped_Y is not None else model.Y_std_compact
     geo = num._geo(0.0) or [0.0]

@@ -151,6 +151,59 @@ def c_function(
     return f"void {name}({', '.join(params)})\n{{\n{body}\n}}\n"
 
 
+FORWARD_DYNAMICS = """int @P@_forward_dynamics(const double q[@N@], const double qd[@N@], const double tau[@N@],
+                     const double theta_std[@NTH@], const double geo[@NG@], double qdd[@N@])
+{
+    /* D qdd = tau - h by Cholesky, D = L L^T (no matrix inverse); returns -1 if D is not positive definite */
+    double A[@N@ * @N@], h[@N@];
+    int i, j, k;
+    @P@_D(q, theta_std, geo, A);
+    @P@_h(q, qd, theta_std, geo, h);
+    for (i = 0; i < @N@; i++) qdd[i] = tau[i] - h[i];
+    for (j = 0; j < @N@; j++) {
+        double s = A[j * @N@ + j];
+        for (k = 0; k < j; k++) s -= A[j * @N@ + k] * A[j * @N@ + k];
+        if (!(s > 0.0)) return -1;
+        A[j * @N@ + j] = sqrt(s);
+        for (i = j + 1; i < @N@; i++) {
+            double r = A[i * @N@ + j];
+            for (k = 0; k < j; k++) r -= A[i * @N@ + k] * A[j * @N@ + k];
+            A[i * @N@ + j] = r / A[j * @N@ + j];
+        }
+    }
+    for (i = 0; i < @N@; i++) {
+        double r = qdd[i];
+        for (k = 0; k < i; k++) r -= A[i * @N@ + k] * qdd[k];
+        qdd[i] = r / A[i * @N@ + i];
+    }
+    for (i = @N@ - 1; i >= 0; i--) {
+        double r = qdd[i];
+        for (k = i + 1; k < @N@; k++) r -= A[k * @N@ + i] * qdd[k];
+        qdd[i] = r / A[i * @N@ + i];
+    }
+    return 0;
+}
+"""
+
+INVERSE_DYNAMICS = """void @P@_inverse_dynamics(const double q[@N@], const double qd[@N@], const double qdd[@N@],
+                          const double theta_std[@NTH@], const double geo[@NG@], double tau[@N@])
+{
+    /* tau = D qdd + h, h = C qd + phi by recursive Newton-Euler */
+    double D[@N@ * @N@];
+    int i, j;
+    @P@_D(q, theta_std, geo, D);
+    @P@_h(q, qd, theta_std, geo, tau);
+    for (i = 0; i < @N@; i++)
+        for (j = 0; j < @N@; j++) tau[i] += D[i * @N@ + j] * qdd[j];
+}
+"""
+
+
+def prototype(function_source: str) -> str:
+    """The declaration of a generated C function (its signature, possibly on several lines, plus ';')."""
+    return function_source.split("\n{", 1)[0] + ";"
+
+
 def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str, str]:
     """C source of D, C, phi and Y (full and base) for ``model``.
 
@@ -159,7 +212,9 @@ def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str
         void <robot>_D(const double q[n], const double theta_std[10n], const double geo[g], double D[n*n]);
         void <robot>_C(const double q[n], const double qd[n], ..., double C[n*n]);
         void <robot>_phi(const double q[n], ..., double phi[n]);
-        void <robot>_h(const double q[n], const double qd[n], ..., double h[n]);   /* C(q, qd) qd + phi */
+        void <robot>_h(const double q[n], const double qd[n], ..., double h[n]);   /* C(q, qd) qd + phi, RNEA */
+        int  <robot>_forward_dynamics(q, qd, tau, theta_std, geo, qdd);   /* Cholesky; -1 if D not PD */
+        void <robot>_inverse_dynamics(q, qd, qdd, theta_std, geo, tau);
         void <robot>_Y(const double q[n], const double qd[n], const double v[n], const double vd[n],
                        const double geo[g], double Y[n*r]);
         void <robot>_Yb(... same ..., double Yb[n*nb]);
@@ -175,11 +230,19 @@ def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str
     Y = model.lumped_Y if lumped else model.Y_std_compact
     base = model.base
     Yb = sp.Matrix.hstack(*[Y[:, c] for c in base.independent])
-    h = sp.Matrix([model.tape.leaf(sum((model.C_compact[k, j] * model.qd[j] for j in range(model.n)), sp.Integer(0))
-                                   + model.phi_compact[k]) for k in range(model.n)])
+    h = model.bias_compact
+    n = model.n
     return {
         "D": c_function(f"{prefix}_D", model, [q, th, geo], [("D", model.D_compact)]),
         "h": c_function(f"{prefix}_h", model, [q, qd, th, geo], [("h", h)]),
+        "forward_dynamics": FORWARD_DYNAMICS.replace("@P@", prefix)
+        .replace("@N@", str(n))
+        .replace("@NTH@", str(len(model.theta_std)))
+        .replace("@NG@", str(max(len(model.geometry_symbols), 1))),
+        "inverse_dynamics": INVERSE_DYNAMICS.replace("@P@", prefix)
+        .replace("@N@", str(n))
+        .replace("@NTH@", str(len(model.theta_std)))
+        .replace("@NG@", str(max(len(model.geometry_symbols), 1))),
         "C": c_function(f"{prefix}_C", model, [q, qd, th, geo], [("C", model.C_compact)]),
         "phi": c_function(f"{prefix}_phi", model, [q, th, geo], [("phi", model.phi_compact)]),
         "Y": c_function(f"{prefix}_Y", model, [q, qd, v, vd, geo], [("Y", Y)], use_cse=lumped),

@@ -118,6 +118,7 @@ class SymbolicModel:
     phi_compact: sp.Matrix
     Y_std_compact: sp.Matrix
     geometry_symbols: tuple[sp.Symbol, ...]
+    links: list = field(default_factory=list, repr=False)  # recorded LinkKinematics
     lumped_theta: tuple[sp.Expr, ...] | None = None
     lumped_Y: sp.Matrix | None = None
     timings: dict[str, float] = field(default_factory=dict)
@@ -255,6 +256,13 @@ class SymbolicModel:
             self._numeric = NumericModel(self, {})
         return self._numeric
 
+    @cached_property
+    def bias_compact(self) -> sp.Matrix:
+        """h = C(q, q̇) q̇ + φ(q) by recursive Newton–Euler (:mod:`modelgen.rnea`), in tape symbols."""
+        from .rnea import rnea
+
+        return sp.Matrix(rnea(self.links, self.tape, self.qd, [sp.Integer(0)] * self.n, self.theta_std))
+
     def latex(self) -> str:
         """LaTeX of D, C, φ, θ and Y (meant for small robots)."""
         from .report import latex_report
@@ -371,6 +379,7 @@ def derive(robot: RobotSpec, check: bool = True) -> SymbolicModel:
         phi_compact=phi,
         Y_std_compact=Y_std,
         geometry_symbols=geometry,
+        links=links,
     )
     if robot.regressor == "lumped":
         from .lumped import lump

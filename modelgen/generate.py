@@ -2,7 +2,8 @@
 
 Writes into ``DIR`` (default ``generated/<robot>/``)::
 
-    c/<robot>_dynamics.c, c/<robot>_dynamics.h   model functions D, C, φ, Y, Y_b (C99)
+    c/<robot>_dynamics.c, c/<robot>_dynamics.h   model functions D, h, C, φ, Y, Y_b, forward and
+                                                 inverse dynamics (C99)
     fmi2/<robot>_plant.fmu             the plant (Eqs. 3, 5, 50)
     fmi2/<robot>_<law>.fmu             controllers: pd, pd_gravity, inverse_dynamics, slotine_li, robust_sigma,
                                        robust_unmodeled_eq27|eq41|eq44
@@ -41,9 +42,10 @@ def generate(
     progress: Callable[[str], None] | None = None,
 ) -> dict:
     """Generate C code and FMUs for the robot at ``robot_path``; return the manifest."""
+    from .ccode import model_functions
     from .fmu.build import build_fmu
     from .fmu.controllers import LAWS, STRUCTURES, controller_component
-    from .fmu.plant import plant_component
+    from .fmu.plant import dynamics_sources, plant_component
     from .fmu.trajectory import KINDS, trajectory_component
 
     say = progress or (lambda _msg: None)
@@ -71,9 +73,9 @@ def generate(
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
         files: dict[str, bytes] = {}
-        comp = plant.component
-        for name, text in comp.extra_sources.items():
-            files[f"c/{name}"] = text.encode()
+        header, source = dynamics_sources(robot.name, model_functions(model, prefix=robot.name))
+        files[f"c/{robot.name}_dynamics.h"] = header.encode()
+        files[f"c/{robot.name}_dynamics.c"] = source.encode()
         for k, version in enumerate(versions):
             say(f"[{3 + k}/{steps}] building {len(components)} FMI {version}.0 FMUs")
             for c in components:

@@ -32,6 +32,9 @@ class LinkKinematics:
     jacobian_w: list[list[sp.Expr]]
     gravity: list[sp.Expr]  # g_i in link frame i
     height: sp.Expr  # h_i = g · p_0i
+    rotation: list[list[sp.Expr]]  # R of the local transform T_{i-1,i} (frame i in frame i-1)
+    position: list[sp.Expr]  # p of the local transform
+    base_gravity: list[sp.Expr]  # gravity in the frame of link i-1 (the base frame for i = 1)
 
 
 def motion(joint: Joint, q: sp.Symbol) -> sp.Matrix:
@@ -93,7 +96,7 @@ def record_kinematics(robot: RobotSpec, tape: Tape) -> list[LinkKinematics]:
         jw.append(w_own)
         g_i = [tape.define(sum(R[r][c] * g_prev[r] for r in range(3))) for c in range(3)]
         h_i = tape.define(h_prev + sum(g_prev[r] * p[r] for r in range(3)))
-        prev = LinkKinematics(jv, jw, g_i, h_i)
+        prev = LinkKinematics(jv, jw, g_i, h_i, R, p, list(g_prev))
         links.append(prev)
         g_prev, h_prev = g_i, h_i
     return links

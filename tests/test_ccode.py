@@ -69,6 +69,19 @@ def test_c_functions_match_numeric_model(robot_file, tmp_path):
             r = Y.shape[1]
             Yc = call(lib, f"{name}_Y", [q, qd, v, vd, geo], n * r).reshape(n, r)
             np.testing.assert_allclose(Yc, Y, rtol=1e-12, atol=1e-12)
+            h = call(lib, f"{name}_h", [q, qd, theta_std, geo], n)
+            np.testing.assert_allclose(h, num.C(q, qd) @ qd + num.phi(q), rtol=1e-11, atol=1e-12)
+            tau = rng.uniform(-3, 3, n)
+            qdd = np.zeros(n)
+            ptr = ctypes.POINTER(ctypes.c_double)
+            args = [np.ascontiguousarray(a, dtype=float) for a in (q, qd, tau, theta_std, geo if len(geo) else [0.0])]
+            status = getattr(lib, f"{name}_forward_dynamics")(
+                *[a.ctypes.data_as(ptr) for a in args], qdd.ctypes.data_as(ptr)
+            )
+            assert status == 0
+            np.testing.assert_allclose(qdd, num.forward_dynamics(q, qd, tau), rtol=1e-10, atol=1e-10)
+            back = call(lib, f"{name}_inverse_dynamics", [q, qd, qdd, theta_std, geo], n)
+            np.testing.assert_allclose(back, tau, rtol=1e-10, atol=1e-10)
             nb = model.base.count
             Ybc = call(lib, f"{name}_Yb", [q, qd, v, vd, geo], n * nb).reshape(n, nb)
             np.testing.assert_allclose(Ybc @ model.base.values(num.theta), Y @ num.theta, rtol=1e-10, atol=1e-10)

@@ -30,7 +30,7 @@ from ..dynamics import derive
 from ..spec import RobotSpec
 from .build import environment
 from .component import Component, Field, Variable
-from .plant import _joint_units, parametrized_model
+from .plant import _joint_units, dynamics_sources, parametrized_model
 
 _LUMPED: dict[int, tuple[RobotSpec, object]] = {}
 
@@ -41,6 +41,7 @@ def _lumped_model(robot: RobotSpec):
         hit = (robot, derive(robot, check=False))
         _LUMPED[id(robot)] = hit
     return hit[1]
+
 
 LAWS = ("pd", "pd_gravity", "inverse_dynamics", "slotine_li", "robust_sigma", "robust_unmodeled")
 STRUCTURES = ("eq27", "eq41", "eq44")
@@ -112,20 +113,9 @@ def controller_component(robot: RobotSpec, law: str, structure: str = "eq27") ->
     # D, C, phi from the standard-parameter model; Y from the robot's own parametrization.
     fn_std = model_functions(model, prefix=robot_id)
     fn_reg = model_functions(lumped, prefix=robot_id) if lumped is not model else fn_std
-    functions = {"D": fn_std["D"], "C": fn_std["C"], "phi": fn_std["phi"], "Y": fn_reg["Y"]}
-    guard = f"{robot_id.upper()}_DYNAMICS_H"
-    header = "\n".join(
-        [
-            f"#ifndef {guard}",
-            f"#define {guard}",
-            "",
-            *[t.split("\n", 1)[0] + ";" for t in functions.values()],
-            "",
-            "#endif",
-            "",
-        ]
-    )
-    dynamics_c = "\n".join([f'#include <math.h>\n\n#include "{robot_id}_dynamics.h"\n', *functions.values()])
+    needed = {"pd": ("D", "phi"), "pd_gravity": ("D", "phi"), "inverse_dynamics": ("D", "h")}.get(law, ("D", "Y"))
+    available = {"D": fn_std["D"], "h": fn_std["h"], "phi": fn_std["phi"], "Y": fn_reg["Y"]}
+    header, dynamics_c = dynamics_sources(robot_id, {k: available[k] for k in needed})
 
     v: list[Variable] = [Variable("time", "time", "independent", "continuous", unit="s", description="time")]
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 
 import sympy as sp
 
-from ..ccode import c_expr, model_functions
+from ..ccode import c_expr, model_functions, prototype
 from ..dynamics import SymbolicModel, derive
 from ..profiles import TimeProfile
 from ..spec import Actuator, Inertial, Parameter, RobotSpec
@@ -137,7 +137,7 @@ class PlantSources:
 def dynamics_sources(robot_id: str, functions: dict[str, str]) -> tuple[str, str]:
     """(header, source) of ``<robot>_dynamics`` holding only the given model functions."""
     guard = f"{robot_id.upper()}_DYNAMICS_H"
-    prototypes = [text.split("\n", 1)[0] + ";" for text in functions.values()]
+    prototypes = [prototype(text) for text in functions.values()]
     header = "\n".join([f"#ifndef {guard}", f"#define {guard}", "", *prototypes, "", "#endif", ""])
     source = "\n".join([f'#include <math.h>\n\n#include "{robot_id}_dynamics.h"\n', *functions.values()])
     return header, source
@@ -197,12 +197,7 @@ def plant_component(robot: RobotSpec) -> PlantSources:
         param_checks=checks,
     )
     functions = model_functions(model, prefix=robot_id)
-    header_guard = f"{robot_id.upper()}_DYNAMICS_H"
-    prototypes = [
-        text.split("\n", 1)[0] + ";" for key, text in functions.items() if key in ("D", "C", "phi", "Y", "Yb")
-    ]
-    header = "\n".join([f"#ifndef {header_guard}", f"#define {header_guard}", "", *prototypes, "", "#endif", ""])
-    dynamics_c = "\n".join([f'#include <math.h>\n\n#include "{robot_id}_dynamics.h"\n', *functions.values()])
+    header, dynamics_c = dynamics_sources(robot_id, {k: functions[k] for k in ("D", "h")})
 
     variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]
     for k, p in enumerate(params):
