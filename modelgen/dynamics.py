@@ -263,6 +263,17 @@ class SymbolicModel:
 
         return sp.Matrix(rnea(self.links, self.tape, self.qd, [sp.Integer(0)] * self.n, self.theta_std))
 
+    @cached_property
+    def Y_recursive_compact(self) -> sp.Matrix:
+        """The standard-parameter Y by the polarised Newton–Euler recursion (:mod:`modelgen.rnea`).
+
+        Equal to :attr:`Y_std_compact` (the Lagrangian/Christoffel construction) but O(n²)
+        instead of O(n³); the generated C uses it.
+        """
+        from .rnea import slotine_li_regressor
+
+        return slotine_li_regressor(self.links, self.tape, self.qd, self.v, self.vd, self.theta_std)
+
     def latex(self) -> str:
         """LaTeX of D, C, φ, θ and Y (meant for small robots)."""
         from .report import latex_report

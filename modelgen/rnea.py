@@ -116,3 +116,90 @@ def rnea(
         pf = _cross(link.position, Rf)
         child = ([x for x in Rf], [Rn[k] + pf[k] for k in range(3)], link.rotation, link.position)
     return tau
+
+
+def _inertia_times(theta_i: Sequence[sp.Symbol], lin: Vec, ang: Vec) -> tuple[Vec, Vec]:
+    """M_i x for the spatial inertia of the ten standard parameters (linear, angular)."""
+    m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz = theta_i
+    h = [hx, hy, hz]
+    inertia = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]
+    hw = _cross(h, ang)
+    hv = _cross(h, lin)
+    return (
+        [m * lin[k] - hw[k] for k in range(3)],
+        [hv[k] + sum((inertia[k][c] * ang[c] for c in range(3)), sp.Integer(0)) for k in range(3)],
+    )
+
+
+def _force_cross(v: Vec, w: Vec, f: Vec, n: Vec) -> tuple[Vec, Vec]:
+    """(v, ω) ×* (f, n) = (ω × f, v × f + ω × n)."""
+    a = _cross(w, f)
+    b = _cross(v, f)
+    c = _cross(w, n)
+    return a, [b[k] + c[k] for k in range(3)]
+
+
+def slotine_li_regressor(
+    links: Sequence[LinkKinematics],
+    tape: Tape,
+    qd: Sequence[sp.Symbol],
+    v: Sequence[sp.Symbol],
+    vd: Sequence[sp.Symbol],
+    theta: Sequence[sp.Symbol],
+) -> sp.Matrix:
+    """Y(q, q̇, v, v̇) with D v̇ + C(q, q̇) v + φ = Y θ, by a polarised Newton–Euler recursion.
+
+    Christoffel's C is symmetric, C(q, a) b = C(q, b) a, so
+    C(q, q̇) v = ½[c(q̇ + v) − c(q̇) − c(v)] with c(w) = C(q, w) w, the
+    velocity term of the Newton–Euler recursion.  Polarising that recursion
+    gives, per link i (V_i = J_i q̇, W_i = J_i v):
+
+        a_i = X_i a_{i-1} + S_i v̇_i + ½ (V_i × S_i v_i + W_i × S_i q̇_i),   a_0 = (−g, 0)
+        F_i = M_i a_i + ½ (V_i ×* M_i W_i + W_i ×* M_i V_i) = A_i θ_i
+
+    and, because S_jᵀ X*_{j←i} = (J_i[:, j])ᵀ, the regressor block of link i is
+    Y[j, θ_i] = J_i[:, j]ᵀ A_i for j ≤ i.  O(n²) products of recorded
+    Jacobian entries, against O(n³) for the Christoffel sums; it is what the
+    generated C evaluates, and tests check it against the Lagrangian Y.
+    """
+    n = len(links)
+    leaf = tape.leaf
+    zero = sp.Integer(0)
+    Y = sp.zeros(n, 10 * n)
+    a: Vec = [-g for g in links[0].base_gravity]
+    al: Vec = [zero] * 3
+    for i, link in enumerate(links):
+        R, p = link.rotation, link.position
+        sv, sw = link.jacobian_v[i], link.jacobian_w[i]
+        Vv = [leaf(sum((link.jacobian_v[j][k] * qd[j] for j in range(i + 1)), zero)) for k in range(3)]
+        Vw = [leaf(sum((link.jacobian_w[j][k] * qd[j] for j in range(i + 1)), zero)) for k in range(3)]
+        Wv = [leaf(sum((link.jacobian_v[j][k] * v[j] for j in range(i + 1)), zero)) for k in range(3)]
+        Ww = [leaf(sum((link.jacobian_w[j][k] * v[j] for j in range(i + 1)), zero)) for k in range(3)]
+        alx = _rt(R, al)
+        ax = _rt(R, [a[k] + c for k, c in enumerate(_cross(al, p))])
+        # ½ (V × S v_i + W × S q̇_i), spatial motion cross product (v, ω) × (s_v, s_ω) = (ω × s_v + v × s_ω, ω × s_ω)
+        b1 = [x * v[i] for x in _cross(Vw, sv)]
+        b2 = [x * v[i] for x in _cross(Vv, sw)]
+        b3 = [x * v[i] for x in _cross(Vw, sw)]
+        c1 = [x * qd[i] for x in _cross(Ww, sv)]
+        c2 = [x * qd[i] for x in _cross(Wv, sw)]
+        c3 = [x * qd[i] for x in _cross(Ww, sw)]
+        half = sp.Rational(1, 2)
+        a = [leaf(ax[k] + sv[k] * vd[i] + half * (b1[k] + b2[k] + c1[k] + c2[k])) for k in range(3)]
+        al = [leaf(alx[k] + sw[k] * vd[i] + half * (b3[k] + c3[k])) for k in range(3)]
+        th = theta[10 * i : 10 * i + 10]
+        f, nm = _inertia_times(th, a, al)
+        mw_l, mw_a = _inertia_times(th, Wv, Ww)
+        mv_l, mv_a = _inertia_times(th, Vv, Vw)
+        x1, x2 = _force_cross(Vv, Vw, mw_l, mw_a)
+        y1, y2 = _force_cross(Wv, Ww, mv_l, mv_a)
+        F = [f[k] + half * (x1[k] + y1[k]) for k in range(3)] + [nm[k] + half * (x2[k] + y2[k]) for k in range(3)]
+        F = [sp.expand(e) for e in F]
+        A = [[leaf(e.coeff(t)) for t in th] for e in F]  # F = A θ_i, linear in θ_i
+        for j in range(i + 1):
+            col = list(link.jacobian_v[j]) + list(link.jacobian_w[j])
+            for l_ in range(10):
+                entry = sum((col[r] * A[r][l_] for r in range(6) if col[r] != 0 and A[r][l_] != 0), zero)
+                if entry != 0:
+                    Y[j, 10 * i + l_] = leaf(entry)
+    return Y
