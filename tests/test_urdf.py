@@ -120,7 +120,7 @@ def _configurations(n: int, count: int = 25, seed: int = 7) -> np.ndarray:
 
 # -- (a) the URDF and its DH twin ----------------------------------------------------------------
 def test_example_structure(arm_urdf: RobotSpec) -> None:
-    assert arm_urdf.name == "arm3"
+    assert arm_urdf.name == "arm3_urdf"
     assert [j.name for j in arm_urdf.joints] == ["waist", "shoulder", "elbow"]
     assert [j.link_name for j in arm_urdf.joints] == ["turret", "upper_arm", "forearm"]
     assert all(j.type == "revolute" for j in arm_urdf.joints)

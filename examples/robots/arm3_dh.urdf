@@ -11,7 +11,7 @@
   examples/robots/arm3_urdf_twin.yaml is the same robot written with
   Spong standard DH rows; tests/test_urdf.py checks that both agree.
 -->
-<robot name="arm3">
+<robot name="arm3_urdf">
   <link name="base_link">
     <inertial>
       <origin xyz="0 0 0.01" rpy="0 0 0"/>
