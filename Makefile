@@ -13,11 +13,14 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	@touch $(STAMP)
 
-## demo: set up .venv and run the main job on the default robot (the paper's two-link arm)
+## demo: set up .venv and run the main job on the default robot (the paper's two-link arm):
+##       derive and check the model, print its LaTeX, generate its C code and FMUs into generated/
 demo: $(STAMP)
 	$(BIN)/modelgen derive $(ROBOT)
 	@echo
 	$(BIN)/modelgen derive $(ROBOT) --latex
+	@echo
+	$(BIN)/modelgen generate $(ROBOT)
 
 ## test: set up .venv and run the default test suite (slow tests excluded)
 test: $(STAMP)
