@@ -71,6 +71,7 @@ def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
         text = "*".join(num) if num else "1.0"
         if den:
             text += "/" + ("(" + "*".join(den) + ")" if len(den) > 1 else den[0])
+            text = f"({text})"
         if coeff == 1:
             return text
         if coeff == -1:
@@ -95,10 +96,13 @@ def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
 
 
 def _factor(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
+    """``e`` printed as an operand of a product or quotient (parenthesised unless atomic)."""
     text = c_expr(e, names)
-    if e.is_Add or (e.is_Number and text.startswith("(")) or e.is_Mul:
-        return text if text.startswith("(") and e.is_Number else f"({text})"
-    return text
+    if e.is_Symbol or e.is_Function or (e.is_Number and not text.startswith("-")):
+        return text
+    if e.is_Number:
+        return text if text.startswith("(") else f"({text})"
+    return f"({text})"
 
 
 @dataclass(frozen=True)

@@ -105,3 +105,41 @@ def test_c_code_is_byte_identical_across_runs(robot_file):
         outputs.append(out.stdout)
     assert outputs[0] == outputs[1]
     assert len(outputs[0]) > 500
+
+
+def test_c_expression_printer_precedence(tmp_path):
+    """Quotients, powers and signs print with the right precedence: compiled C equals SymPy."""
+    import sympy as sp
+
+    from modelgen.ccode import c_expr
+
+    x, y, z = sp.symbols("x y z", real=True)
+    exprs = [
+        x / y**2,
+        x * y / (z**2 * x + 1),
+        -x / (y * z),
+        2 * x**3 / y,
+        (x + y) ** 2 / (z - 1),
+        -3 * x / y,
+        x**-2,
+        sp.sqrt(x + y) / z,
+        -(x**2),
+        x - 2 * y / z**3,
+        sp.Rational(3, 7) * x / (y + z),
+        x / y / z,
+        (x / y) ** 3,
+        1 / (x * sp.cos(y) ** 2),
+        sp.sin(x) ** 2 / sp.sqrt(z),
+    ]
+    values = {x: 1.3, y: -0.7, z: 2.1}
+    body = "\n".join(f'    printf("%.17g\\n", {c_expr(e, {})});' for e in exprs)
+    src = tmp_path / "p.c"
+    src.write_text(
+        f"#include <math.h>\n#include <stdio.h>\nint main(void) {{\n    const double x = 1.3, y = -0.7, "
+        f"z = 2.1;\n{body}\n    return 0;\n}}\n"
+    )
+    exe = tmp_path / "p"
+    subprocess.run(["gcc", *WARNINGS[:5], str(src), "-o", str(exe), "-lm"], check=True, capture_output=True)
+    got = [float(line) for line in subprocess.run([str(exe)], capture_output=True, text=True).stdout.split()]
+    expected = [float(e.xreplace(values)) for e in exprs]
+    np.testing.assert_allclose(got, expected, rtol=1e-14)

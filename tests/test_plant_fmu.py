@@ -157,3 +157,46 @@ def test_generate_is_byte_identical_and_writes_a_manifest(tmp_path):
         assert (tmp_path / "a" / rel).read_bytes() == (tmp_path / "b" / rel).read_bytes()
     assert set(a["outputs"]) >= {"fmi2/planar2_plant.fmu", "fmi3/planar2_plant.fmu", "c/planar2_dynamics.c"}
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folders left
+    fmus = [rel for rel in a["outputs"] if rel.endswith(".fmu")]
+    assert len(fmus) == 2 * 14  # plant, 8 controllers, 5 trajectory generators, in FMI 2 and 3
+    for rel in fmus:
+        assert validate_fmu(str(tmp_path / "a" / rel)) == [], rel
+
+
+@pytest.mark.parametrize("robot_file", ["planar2_sine.yaml", "puma560_motors.yaml"])
+def test_time_varying_and_motor_plants_match_solve_ivp(robot_file, tmp_path):
+    """Eq. (3) with ∂D/∂t q̇ (smoothly varying payload) and Eq. (50) with DC motors, against solve_ivp."""
+    robot = modelgen.load_robot(EXAMPLES / robot_file)
+    path = build_fmu(plant_component(robot).component, 2, tmp_path / "plant.fmu")
+    num = modelgen.derive(robot, check=False).numeric()
+    n = robot.dof
+    q0 = np.linspace(0.3, -0.2, n)
+    tau = np.linspace(1.0, -0.5, n) * (1.0 if n == 2 else 5.0)
+    sol = solve_ivp(
+        lambda t, y: np.concatenate([y[n:], num.forward_dynamics(y[:n], y[n:], tau, t)]),
+        (0.0, 1.0),
+        np.concatenate([q0, np.zeros(n)]),
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+    )
+    plant = Plant(path, {f"q0[{i + 1}]": q0[i] for i in range(n)})
+    plant.set({f"tau[{i + 1}]": tau[i] for i in range(n)})
+    for _ in range(1000):
+        plant.step(1e-3)
+    q = plant.get([f"q[{i + 1}]" for i in range(n)])
+    plant.close()
+    assert np.abs(q - sol.y[:n, -1]).max() < 1e-7
+
+
+def test_unmodeled_actuator_lag_h3(tmp_path):
+    """h3_gain = 1: the applied torque is the first-order lag of tau (time constant T3), Eq. (5)."""
+    robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
+    path = build_fmu(plant_component(robot).component, 2, tmp_path / "plant.fmu")
+    plant = Plant(path, {"h3_gain": 1.0, "h3_time_constant": 0.1})
+    plant.set({"tau[1]": 2.0, "tau[2]": 0.0})  # the lag state starts at the initial input, 0
+    for _ in range(300):
+        plant.step(1e-3)
+    applied = plant.get(["tau_applied[1]"])[0]
+    plant.close()
+    assert applied == pytest.approx(2.0 * (1.0 - np.exp(-0.3 / 0.1)), rel=1e-8)
