@@ -1,0 +1,184 @@
+"""A co-simulation system: components (FMUs), parameters, connections, step.
+
+The compact YAML form (``cosim run system.yaml``)::
+
+    name: slotine_li_planar2
+    step: 0.001              # macro step (s)
+    stop_time: 5.0
+    algorithm: gauss-seidel  # or jacobi
+    components:
+      plant:      {fmu: ../../generated/planar2/fmi2/planar2_plant.fmu, parameters: {"q0[1]": 0.2}}
+      controller: {fmu: ../../generated/planar2/fmi2/planar2_slotine_li.fmu, every: 1}
+    connections:
+      - [plant.q[1], controller.q[1]]        # from output, to input
+      - [controller.tau[1], plant.tau[1]]
+
+Paths are relative to the system file.  ``every: k`` steps a component every
+k macro steps (multi-rate).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
+
+
+class SystemError_(ValueError):
+    """A system description is invalid (one line: file, field, expectation)."""
+
+    def __init__(self, source: str, field_: str, expected: str, got: str | None = None):
+        msg = f"{source}: {field_}: expected {expected}"
+        if got is not None:
+            msg += f", got {got}"
+        super().__init__(msg)
+
+
+@dataclass(frozen=True)
+class ComponentSpec:
+    """One FMU instance of the system."""
+
+    name: str
+    fmu: Path
+    parameters: dict[str, float] = field(default_factory=dict)
+    every: int = 1
+
+
+@dataclass(frozen=True)
+class Connection:
+    """Output ``src.var`` feeds input ``dst.var``."""
+
+    src: str
+    src_var: str
+    dst: str
+    dst_var: str
+
+    def __str__(self) -> str:
+        return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"
+
+
+@dataclass(frozen=True)
+class System:
+    """A validated system description."""
+
+    name: str
+    components: dict[str, ComponentSpec]
+    connections: tuple[Connection, ...]
+    step: float
+    stop_time: float
+    algorithm: str = "gauss-seidel"
+    loop_tolerance: float = 1e-10
+    loop_iterations: int = 0  # 0: refuse algebraic loops
+    source: str = "<memory>"
+
+
+def _split(endpoint: object, source: str, where: str) -> tuple[str, str]:
+    if not isinstance(endpoint, str) or "." not in endpoint:
+        raise SystemError_(source, where, "'component.variable'", repr(endpoint))
+    comp, var = endpoint.split(".", 1)
+    return comp, var
+
+
+def _positive(value: object, source: str, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+        raise SystemError_(source, where, "a positive number", repr(value))
+    return float(value)
+
+
+def parse_system(doc: object, source: str, base: Path) -> System:
+    """Build a :class:`System` from the parsed YAML mapping."""
+    if not isinstance(doc, dict):
+        raise SystemError_(source, "<root>", "a mapping")
+    allowed = {
+        "name",
+        "step",
+        "stop_time",
+        "algorithm",
+        "components",
+        "connections",
+        "loop_tolerance",
+        "loop_iterations",
+        "description",
+    }
+    for key in doc:
+        if key not in allowed:
+            raise SystemError_(source, str(key), "one of " + ", ".join(sorted(allowed)), "unknown key")
+    name = doc.get("name", Path(source).stem)
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise SystemError_(source, "name", "an identifier", repr(name))
+    step = _positive(doc.get("step"), source, "step")
+    stop = _positive(doc.get("stop_time"), source, "stop_time")
+    algorithm = doc.get("algorithm", "gauss-seidel")
+    if algorithm not in ALGORITHMS:
+        raise SystemError_(source, "algorithm", " or ".join(ALGORITHMS), repr(algorithm))
+    raw = doc.get("components")
+    if not isinstance(raw, dict) or not raw:
+        raise SystemError_(source, "components", "a non-empty mapping name -> {fmu, parameters, every}")
+    comps: dict[str, ComponentSpec] = {}
+    for cname, spec in raw.items():
+        where = f"components.{cname}"
+        if not isinstance(cname, str) or not _NAME.match(cname):
+            raise SystemError_(source, where, "a component name that is an identifier")
+        if not isinstance(spec, dict) or "fmu" not in spec:
+            raise SystemError_(source, where, "a mapping with 'fmu'")
+        for key in spec:
+            if key not in ("fmu", "parameters", "every"):
+                raise SystemError_(source, f"{where}.{key}", "fmu, parameters or every", "unknown key")
+        path = (base / str(spec["fmu"])).resolve()
+        if not path.is_file():
+            raise SystemError_(source, f"{where}.fmu", "an existing .fmu file", str(path))
+        params = spec.get("parameters", {}) or {}
+        if not isinstance(params, dict):
+            raise SystemError_(source, f"{where}.parameters", "a mapping variable -> number")
+        clean: dict[str, float] = {}
+        for pname, value in params.items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SystemError_(source, f"{where}.parameters.{pname}", "a number", repr(value))
+            clean[str(pname)] = float(value)
+        every = spec.get("every", 1)
+        if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+            raise SystemError_(source, f"{where}.every", "a positive integer", repr(every))
+        comps[cname] = ComponentSpec(cname, path, clean, every)
+    conns = []
+    for k, entry in enumerate(doc.get("connections", []) or []):
+        where = f"connections[{k}]"
+        if not isinstance(entry, (list, tuple)) or len(entry) != 2:
+            raise SystemError_(source, where, "[from 'comp.output', to 'comp.input']", repr(entry))
+        s, sv = _split(entry[0], source, where)
+        d, dv = _split(entry[1], source, where)
+        for c in (s, d):
+            if c not in comps:
+                raise SystemError_(source, where, f"a declared component (one of {', '.join(comps)})", c)
+        conns.append(Connection(s, sv, d, dv))
+    targets = [(c.dst, c.dst_var) for c in conns]
+    dup = {t for t in targets if targets.count(t) > 1}
+    if dup:
+        t = sorted(dup)[0]
+        raise SystemError_(source, "connections", "each input fed by one output only", f"{t[0]}.{t[1]} twice")
+    tol = float(doc.get("loop_tolerance", 1e-10))
+    iters = doc.get("loop_iterations", 0)
+    if isinstance(iters, bool) or not isinstance(iters, int) or iters < 0:
+        raise SystemError_(source, "loop_iterations", "a non-negative integer", repr(iters))
+    return System(name, comps, tuple(conns), step, stop, algorithm, tol, iters, source)
+
+
+def load_system(path: str | Path) -> System:
+    """Load a compact YAML system (``.yaml``/``.yml``) or an SSP 1.0 ``.ssd``."""
+    path = Path(path)
+    source = str(path)
+    if path.suffix.lower() == ".ssd":
+        from .ssp import read_ssd
+
+        return read_ssd(path)
+    if not path.is_file():
+        raise SystemError_(source, "<file>", "an existing system file")
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise SystemError_(source, "<yaml>", "valid YAML", str(getattr(exc, "problem", exc))) from None
+    return parse_system(doc, source, path.parent)

@@ -1,0 +1,184 @@
+"""The co-simulation master: agreement with a hand-written loop, ordering, loops, multi-rate, files, errors."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+from conftest import EXAMPLES
+
+import cosim
+import modelgen
+from modelgen.fmu.build import build_fmu
+from modelgen.fmu.controllers import controller_component
+from modelgen.fmu.plant import plant_component
+from modelgen.fmu.trajectory import trajectory_component
+
+SINE = {
+    "amplitude[1]": 0.5,
+    "amplitude[2]": 0.3,
+    "omega[1]": 1.0,
+    "omega[2]": 2.0,
+    "phase[1]": 0.0,
+    "phase[2]": 0.0,
+    "offset[1]": 0.0,
+    "offset[2]": 0.0,
+}
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cosim_fmus")
+    robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
+    return {
+        "plant": build_fmu(plant_component(robot).component, 2, out / "plant.fmu"),
+        "plant3": build_fmu(plant_component(robot).component, 3, out / "plant3.fmu"),
+        "slotine_li": build_fmu(controller_component(robot, "slotine_li"), 2, out / "sl.fmu"),
+        "pd": build_fmu(controller_component(robot, "pd"), 2, out / "pd.fmu"),
+        "sine": build_fmu(trajectory_component("sine", 2), 2, out / "sine.fmu"),
+    }
+
+
+def loop_system(fmus, tmp_path, **overrides) -> cosim.System:
+    conns = []
+    for i in (1, 2):
+        conns += [[f"trajectory.{s}[{i}]", f"controller.{s}[{i}]"] for s in ("q_d", "qd_d", "qdd_d")]
+        conns += [
+            [f"plant.q[{i}]", f"controller.q[{i}]"],
+            [f"plant.qd[{i}]", f"controller.qd[{i}]"],
+            [f"controller.tau[{i}]", f"plant.tau[{i}]"],
+        ]
+    doc = {
+        "name": "loop",
+        "step": 1e-3,
+        "stop_time": 1.0,
+        "components": {
+            "controller": {"fmu": str(fmus["slotine_li"])},
+            "trajectory": {"fmu": str(fmus["sine"]), "parameters": SINE},
+            "plant": {"fmu": str(fmus[overrides.pop("plant", "plant")]), "parameters": {"q0[1]": 0.2, "q0[2]": -0.1}},
+        },
+        "connections": conns,
+        **overrides,
+    }
+    path = tmp_path / "system.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return cosim.load_system(path)
+
+
+def test_gauss_seidel_equals_the_hand_written_loop(fmus, tmp_path):
+    """Same FMUs, same ordering (plant → controller → plant): identical numbers."""
+    from test_controller_fmus import closed_loop
+
+    system = loop_system(fmus, tmp_path)
+    # component order in the file is controller first: the dependency graph must still put it after the plant
+    result = cosim.run(system)
+    ref = closed_loop(fmus["plant"], fmus["slotine_li"], T=1.0)
+    np.testing.assert_allclose(result["controller.tau[1]"], ref["tau"][:, 0], rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(result["plant.q[2]"] - result["trajectory.q_d[2]"], ref["e"][:, 1], atol=1e-13)
+
+
+def test_fmi3_plant_in_the_same_loop_gives_the_same_result(fmus, tmp_path):
+    a = cosim.run(loop_system(fmus, tmp_path))
+    b = cosim.run(loop_system(fmus, tmp_path, plant="plant3"))
+    np.testing.assert_allclose(a.values, b.values, rtol=0, atol=0)
+
+
+def test_jacobi_lags_one_step_and_converges_with_the_step(fmus, tmp_path):
+    errors = []
+    for h in (2e-3, 1e-3):
+        gs = cosim.run(loop_system(fmus, tmp_path, step=h))
+        ja = cosim.run(loop_system(fmus, tmp_path, step=h, algorithm="jacobi"))
+        errors.append(np.abs(gs["plant.q[1]"] - ja["plant.q[1]"]).max())
+    assert errors[0] > 0
+    assert 1.5 < errors[0] / errors[1] < 3.0, errors  # about first order in h (measured 2.5)
+
+
+def test_multirate_controller(fmus, tmp_path):
+    system = loop_system(fmus, tmp_path)
+    slow = cosim.System(
+        **{
+            **system.__dict__,
+            "components": {
+                **system.components,
+                "controller": cosim.ComponentSpec("controller", fmus["slotine_li"], {}, 2),
+            },
+        }
+    )
+    result = cosim.run(slow)
+    steps = result.macro_steps
+    assert result.fmu_steps == 2 * steps + steps // 2
+    tau = result["controller.tau[1]"]
+    assert np.all(tau[0:-1:2] == tau[1::2])  # sampled at 2h: held over two macro steps
+    assert not np.all(tau[1:-1:2] == tau[2::2])
+
+
+def test_algebraic_loop_is_refused_and_named(fmus, tmp_path):
+    doc = {
+        "name": "bad",
+        "step": 1e-3,
+        "stop_time": 0.01,
+        "components": {"a": {"fmu": str(fmus["pd"])}, "b": {"fmu": str(fmus["pd"])}},
+        "connections": [["a.tau[1]", "b.q[1]"], ["b.tau[1]", "a.q[1]"]],
+    }
+    path = tmp_path / "loop.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(cosim.CosimError, match=r"algebraic loop .*a -> b -> a|algebraic loop .*b -> a -> b"):
+        cosim.run(cosim.load_system(path))
+    # iterated instead: PD gains make it a contraction (tau = -Kp q): converges to the fixed point 0
+    doc["loop_iterations"] = 50
+    doc["algorithm"] = "jacobi"
+    path.write_text(yaml.safe_dump(doc))
+    cosim.run(cosim.load_system(path))
+
+
+def test_cli_writes_csv_and_npz_with_units(fmus, tmp_path):
+    loop_system(fmus, tmp_path)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cosim",
+            "run",
+            str(tmp_path / "system.yaml"),
+            "--out",
+            str(tmp_path / "out"),
+            "--stop-time",
+            "0.05",
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    header = (tmp_path / "out" / "loop.csv").read_text().splitlines()[0]
+    assert header.startswith("time [s],") and "plant.q[1] [rad]" in header and "controller.tau[1] [N.m]" in header
+    data = np.load(tmp_path / "out" / "loop.npz")
+    assert data["values"].shape == (51, len(data["names"]))
+    assert "us per FMU step" in out.stdout
+
+
+@pytest.mark.parametrize(
+    "change,field",
+    [
+        ({"step": -1}, "step"),
+        ({"algorithm": "newton"}, "algorithm"),
+        ({"connections": [["plant.q[1]", "nobody.q[1]"]]}, "connections[0]"),
+        ({"components": {"plant": {"fmu": "missing.fmu"}}}, "components.plant.fmu"),
+        ({"connections": [["plant.q[1]", "plant.tau[1]"], ["plant.q[2]", "plant.tau[1]"]]}, "connections"),
+    ],
+)
+def test_bad_system_files_give_one_line_errors(fmus, tmp_path, change, field):
+    loop_system(fmus, tmp_path)
+    doc = yaml.safe_load((tmp_path / "system.yaml").read_text())
+    doc.update(change)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(doc))
+    out = subprocess.run(
+        [sys.executable, "-m", "cosim", "run", str(bad), "--quiet"], capture_output=True, text=True, cwd=tmp_path
+    )
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and "bad.yaml" in lines[0] and "Traceback" not in out.stderr
