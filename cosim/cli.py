@@ -24,6 +24,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_p.add_argument("--step", type=float, help="override the macro step (s)")
     run_p.add_argument("--out", default="generated/cosim", help="output folder (default generated/cosim)")
     run_p.add_argument("--quiet", action="store_true", help="no progress bar")
+    ssp_p = sub.add_parser("export-ssp", help="write a system as an SSP 1.0 .ssd",
+                           description="Convert a compact YAML system to an SSP 1.0 System Structure Description.")
+    ssp_p.add_argument("system", metavar="SYSTEM")
+    ssp_p.add_argument("out", metavar="OUT.ssd")
     args = parser.parse_args(argv)
     from .master import CosimError, run
     from .results import write_csv, write_npz
@@ -31,6 +35,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         system = load_system(args.system)
+        if args.command == "export-ssp":
+            from .ssp import write_ssd
+
+            print(write_ssd(system, args.out))
+            return 0
         if args.stop_time is not None:
             if not args.stop_time > 0:
                 raise SystemError_(args.system, "--stop-time", "a positive number", str(args.stop_time))

@@ -182,3 +182,18 @@ def test_bad_system_files_give_one_line_errors(fmus, tmp_path, change, field):
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0] and "bad.yaml" in lines[0] and "Traceback" not in out.stderr
+
+
+def test_ssp_round_trip_runs_identically(fmus, tmp_path):
+    from cosim.ssp import read_ssd, write_ssd
+
+    system = loop_system(fmus, tmp_path)
+    ssd = write_ssd(system, tmp_path / "ssp" / "loop.ssd")
+    text = ssd.read_text()
+    assert "http://ssp-standard.org/SSP1/SystemStructureDescription" in text and 'source="../' in text
+    again = read_ssd(ssd)
+    assert again.connections == system.connections and again.step == system.step
+    assert {k: v.parameters for k, v in again.components.items()} == {
+        k: v.parameters for k, v in system.components.items()
+    }
+    np.testing.assert_array_equal(cosim.run(again).values, cosim.run(system).values)

@@ -1,0 +1,170 @@
+"""SSP 1.0 System Structure Description (``.ssd``): write and read.
+
+``write_ssd(system, path)`` turns a system into a standard ``.ssd``: one
+``ssd:Component`` per FMU (``source`` relative to the ``.ssd``), its
+connectors (the connected inputs and outputs, with their FMI types), inline
+``ssd:ParameterBindings`` with an ``ssv:ParameterSet`` of the start values,
+``ssd:Connections``, and ``ssd:DefaultExperiment``.  The macro step, the
+algorithm and the multi-rate factors, which SSP 1.0 does not standardise,
+go into an ``ssc:Annotation`` of type ``org.teleop-fmi.cosim`` that other
+importers ignore.  ``read_ssd`` reads such files back (and any SSP 1.0
+file using the same subset: FMU components, inline real parameters,
+connections).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from .system import ComponentSpec, Connection, System, SystemError_
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+ANNOTATION = "org.teleop-fmi.cosim"
+ET.register_namespace("ssd", SSD)
+ET.register_namespace("ssc", SSC)
+ET.register_namespace("ssv", SSV)
+
+
+def _q(ns: str, tag: str) -> str:
+    return f"{{{ns}}}{tag}"
+
+
+def write_ssd(system: System, path: str | Path) -> Path:
+    """Write ``system`` as an SSP 1.0 ``.ssd`` at ``path`` (FMU paths made relative to it)."""
+    import os
+
+    path = Path(path)
+    root = ET.Element(_q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": system.name})
+    sys_el = ET.SubElement(root, _q(SSD, "System"), {"name": system.name})
+    elements = ET.SubElement(sys_el, _q(SSD, "Elements"))
+    for comp in system.components.values():
+        rel = os.path.relpath(comp.fmu, path.parent.resolve())
+        el = ET.SubElement(
+            elements,
+            _q(SSD, "Component"),
+            {"name": comp.name, "type": "application/x-fmu-sharedlibrary", "source": rel},
+        )
+        connectors = ET.SubElement(el, _q(SSD, "Connectors"))
+        names = [(c.src_var, "output") for c in system.connections if c.src == comp.name]
+        names += [(c.dst_var, "input") for c in system.connections if c.dst == comp.name]
+        seen = set()
+        for name, kind in names:
+            if (name, kind) in seen:
+                continue
+            seen.add((name, kind))
+            conn = ET.SubElement(connectors, _q(SSD, "Connector"), {"name": name, "kind": kind})
+            ET.SubElement(conn, _q(SSC, "Real"))
+        if comp.parameters:
+            bindings = ET.SubElement(el, _q(SSD, "ParameterBindings"))
+            binding = ET.SubElement(bindings, _q(SSD, "ParameterBinding"))
+            values = ET.SubElement(binding, _q(SSD, "ParameterValues"))
+            pset = ET.SubElement(values, _q(SSV, "ParameterSet"), {"version": "1.0", "name": f"{comp.name}_start"})
+            params = ET.SubElement(pset, _q(SSV, "Parameters"))
+            for pname, value in comp.parameters.items():
+                p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": pname})
+                ET.SubElement(p, _q(SSV, "Real"), {"value": repr(float(value))})
+    conns = ET.SubElement(sys_el, _q(SSD, "Connections"))
+    for c in system.connections:
+        ET.SubElement(
+            conns,
+            _q(SSD, "Connection"),
+            {"startElement": c.src, "startConnector": c.src_var, "endElement": c.dst, "endConnector": c.dst_var},
+        )
+    ET.SubElement(root, _q(SSD, "DefaultExperiment"), {"startTime": "0", "stopTime": repr(system.stop_time)})
+    annotations = ET.SubElement(root, _q(SSD, "Annotations"))
+    ann = ET.SubElement(annotations, _q(SSC, "Annotation"), {"type": ANNOTATION})
+    ET.SubElement(
+        ann,
+        "Cosimulation",
+        {
+            "stepSize": repr(system.step),
+            "algorithm": system.algorithm,
+            "loopTolerance": repr(system.loop_tolerance),
+            "loopIterations": str(system.loop_iterations),
+            "every": " ".join(f"{c.name}:{c.every}" for c in system.components.values() if c.every != 1),
+        },
+    )
+    ET.indent(root)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    ET.ElementTree(root).write(tmp, encoding="UTF-8", xml_declaration=True)
+    tmp.replace(path)
+    return path
+
+
+def read_ssd(path: str | Path) -> System:
+    """Read an SSP 1.0 ``.ssd`` (the subset written by :func:`write_ssd`)."""
+    path = Path(path)
+    source = str(path)
+    if not path.is_file():
+        raise SystemError_(source, "<file>", "an existing .ssd file")
+    text = path.read_text(encoding="utf-8")
+    if "<!DOCTYPE" in text or "<!ENTITY" in text:
+        raise SystemError_(source, "<xml>", "no DOCTYPE/ENTITY declarations")
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise SystemError_(source, "<xml>", "well-formed XML", str(exc)) from None
+    if root.tag != _q(SSD, "SystemStructureDescription"):
+        raise SystemError_(source, "<root>", "an ssd:SystemStructureDescription", root.tag)
+    sys_el = root.find(_q(SSD, "System"))
+    if sys_el is None:
+        raise SystemError_(source, "System", "an ssd:System element")
+    name = root.get("name") or sys_el.get("name") or path.stem
+    settings = {
+        "stepSize": None,
+        "algorithm": "gauss-seidel",
+        "loopTolerance": "1e-10",
+        "loopIterations": "0",
+        "every": "",
+    }
+    for ann in root.iter(_q(SSC, "Annotation")):
+        if ann.get("type") == ANNOTATION:
+            co = ann.find("Cosimulation")
+            if co is not None:
+                settings.update({k: v for k, v in co.attrib.items() if k in settings})
+    every = dict(item.split(":") for item in settings["every"].split()) if settings["every"] else {}
+    comps = {}
+    for el in sys_el.iter(_q(SSD, "Component")):
+        cname = el.get("name", "")
+        src = el.get("source")
+        if not src:
+            raise SystemError_(source, f"Component {cname}", "a 'source' FMU")
+        params = {}
+        for p in el.iter(_q(SSV, "Parameter")):
+            real = p.find(_q(SSV, "Real"))
+            if real is None or real.get("value") is None:
+                raise SystemError_(source, f"Component {cname} parameter {p.get('name')}", "an ssv:Real value")
+            params[p.get("name", "")] = float(real.get("value"))
+        fmu = (path.parent / src).resolve()
+        if not fmu.is_file():
+            raise SystemError_(source, f"Component {cname}.source", "an existing .fmu file", str(fmu))
+        comps[cname] = ComponentSpec(cname, fmu, params, int(every.get(cname, 1)))
+    conns = tuple(
+        Connection(
+            c.get("startElement", ""), c.get("startConnector", ""), c.get("endElement", ""), c.get("endConnector", "")
+        )
+        for c in sys_el.iter(_q(SSD, "Connection"))
+    )
+    for c in conns:
+        for comp in (c.src, c.dst):
+            if comp not in comps:
+                raise SystemError_(source, f"Connection {c}", "declared components", comp)
+    exp = root.find(_q(SSD, "DefaultExperiment"))
+    stop = float(exp.get("stopTime")) if exp is not None and exp.get("stopTime") else None
+    if settings["stepSize"] is None or stop is None:
+        raise SystemError_(source, "DefaultExperiment/Annotation", "a stop time and an org.teleop-fmi.cosim stepSize")
+    return System(
+        name,
+        comps,
+        conns,
+        float(settings["stepSize"]),
+        stop,
+        settings["algorithm"],
+        float(settings["loopTolerance"]),
+        int(settings["loopIterations"]),
+        source,
+    )
