@@ -24,8 +24,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_p.add_argument("--step", type=float, help="override the macro step (s)")
     run_p.add_argument("--out", default="generated/cosim", help="output folder (default generated/cosim)")
     run_p.add_argument("--quiet", action="store_true", help="no progress bar")
-    ssp_p = sub.add_parser("export-ssp", help="write a system as an SSP 1.0 .ssd",
-                           description="Convert a compact YAML system to an SSP 1.0 System Structure Description.")
+    ssp_p = sub.add_parser(
+        "export-ssp",
+        help="write a system as an SSP 1.0 .ssd",
+        description="Convert a compact YAML system to an SSP 1.0 System Structure Description.",
+    )
     ssp_p.add_argument("system", metavar="SYSTEM")
     ssp_p.add_argument("out", metavar="OUT.ssd")
     args = parser.parse_args(argv)

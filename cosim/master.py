@@ -75,24 +75,77 @@ class Batch:
         self.refs = (ctypes.c_uint32 * max(n, 1))(*[inst.vr(v) for v in names])
         self.values = (ctypes.c_double * max(n, 1))()
         fmu = inst.fmu
+        handle = fmu.component
+        # raw ctypes entry points (fmpy's wrappers add logging work on every call)
         if inst.fmi3:
-            handle = fmu.component
-            self._get = lambda: fmu.fmi3GetFloat64(handle, self.refs, n, self.values, n)
-            self._set = lambda: fmu.fmi3SetFloat64(handle, self.refs, n, self.values, n)
+            self._get, self._set = _raw(fmu, "fmi3GetFloat64", 5), _raw(fmu, "fmi3SetFloat64", 5)
+            self._args = (handle, self.refs, n, self.values, n)
         else:
-            handle = fmu.component
-            self._get = lambda: fmu.fmi2GetReal(handle, self.refs, n, self.values)
-            self._set = lambda: fmu.fmi2SetReal(handle, self.refs, n, self.values)
+            self._get, self._set = _raw(fmu, "fmi2GetReal", 4), _raw(fmu, "fmi2SetReal", 4)
+            self._args = (handle, self.refs, n, self.values)
 
     def get(self) -> None:
         """Read the variables into ``values``."""
         if self.n:
-            self._get()
+            status = self._get(*self._args)
+            if status > 1:
+                raise FMICallException("get", status)
 
     def set(self) -> None:
         """Write ``values`` into the variables."""
         if self.n:
-            self._set()
+            status = self._set(*self._args)
+            if status > 1:
+                raise FMICallException("set", status)
+
+
+def _raw(fmu: object, name: str, nargs: int) -> object:
+    """The FMU's C function ``name`` with argument types set (value-reference/value arrays)."""
+    fn = getattr(fmu.dll, name)
+    types = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint32), ctypes.c_size_t, ctypes.POINTER(ctypes.c_double)]
+    fn.argtypes = types if nargs == 4 else [*types, ctypes.c_size_t]
+    fn.restype = ctypes.c_int
+    return fn
+
+
+def _stepper(inst: Instance) -> Callable[[float, float], None]:
+    """A doStep(t, h) callable on the raw C entry point; raises FMICallException on error."""
+    fmu = inst.fmu
+    handle = fmu.component
+    if inst.fmi3:
+        fn = fmu.dll.fmi3DoStep
+        flag = ctypes.POINTER(ctypes.c_bool)
+        fn.argtypes = [
+            ctypes.c_void_p,
+            ctypes.c_double,
+            ctypes.c_double,
+            ctypes.c_bool,
+            flag,
+            flag,
+            flag,
+            ctypes.POINTER(ctypes.c_double),
+        ]
+        flags = [ctypes.c_bool() for _ in range(3)]
+        last = ctypes.c_double()
+        refs = [ctypes.byref(f) for f in flags] + [ctypes.byref(last)]
+        fn.restype = ctypes.c_int
+
+        def step3(t: float, h: float) -> None:
+            status = fn(handle, t, h, True, *refs)
+            if status > 1:
+                raise FMICallException("fmi3DoStep", status)
+
+        return step3
+    fn2 = fmu.dll.fmi2DoStep
+    fn2.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    fn2.restype = ctypes.c_int
+
+    def step2(t: float, h: float) -> None:
+        status = fn2(handle, t, h, 1)
+        if status > 1:
+            raise FMICallException("fmi2DoStep", status)
+
+    return step2
 
 
 def _instantiate(spec: ComponentSpec, start: float) -> Instance:
@@ -147,6 +200,7 @@ class Result:
     wall_time: float
     macro_steps: int
     fmu_steps: int
+    step_time: float = 0.0  # time spent inside doStep calls (measured with profile=True)
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.values[:, self.names.index(name)]
@@ -181,8 +235,17 @@ def order_components(system: System, insts: dict[str, Instance]) -> list[str]:
     return order[::-1]
 
 
-def run(system: System, record: list[str] | None = None, progress: Callable[[float], None] | None = None) -> Result:
-    """Run ``system`` from 0 to ``stop_time``; record ``record`` (default: every connected output)."""
+def run(
+    system: System,
+    record: list[str] | None = None,
+    progress: Callable[[float], None] | None = None,
+    profile: bool = False,
+) -> Result:
+    """Run ``system`` from 0 to ``stop_time``; record ``record`` (default: every connected output).
+
+    With ``profile`` the time spent inside the FMUs' doStep is measured
+    (``Result.step_time``), so that the master's own overhead can be told apart.
+    """
     insts: dict[str, Instance] = {}
     try:
         for name, spec in system.components.items():
@@ -216,12 +279,15 @@ def run(system: System, record: list[str] | None = None, progress: Callable[[flo
         ]
         units = [insts[f.split(".", 1)[0]].unit(f.split(".", 1)[1]) for f in wanted]
         feeds = {n: any(insts[n].feedthrough.get(v) for v in gets[n].names) for n in insts}
+        steppers = {n: _stepper(insts[n]) for n in insts}
         h = system.step
         steps = round(system.stop_time / h)
         values = np.empty((steps + 1, len(wanted)))
         times = np.arange(steps + 1) * h
         fmu_steps = 0
-        start = _time.perf_counter()
+        step_time = 0.0
+        clock = _time.perf_counter
+        start = clock()
 
         def exchange(k: int) -> None:
             if system.algorithm == "jacobi":
@@ -272,7 +338,12 @@ def run(system: System, record: list[str] | None = None, progress: Callable[[flo
                     every = inst.spec.every
                     if k % every == 0:
                         current = n
-                        inst.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h * every)
+                        if profile:
+                            t0 = clock()
+                            steppers[n](t, h * every)
+                            step_time += clock() - t0
+                        else:
+                            steppers[n](t, h * every)
                         fmu_steps += 1
             except FMICallException as exc:
                 who = current or "an FMU"
@@ -280,8 +351,8 @@ def run(system: System, record: list[str] | None = None, progress: Callable[[flo
                 raise CosimError(f"{who}: {exc} at t = {t:g}" + (f" (log: {log})" if log else "")) from None
             if progress is not None and k % max(steps // 100, 1) == 0:
                 progress(t / system.stop_time)
-        wall = _time.perf_counter() - start
-        return Result(times, list(wanted), units, values, wall, steps, fmu_steps)
+        wall = clock() - start
+        return Result(times, list(wanted), units, values, wall, steps, fmu_steps, step_time)
     finally:
         for inst in insts.values():
             try:
