@@ -59,6 +59,14 @@ def _parser() -> argparse.ArgumentParser:
     gen.add_argument("--out", metavar="DIR", help="output folder (default generated/<robot>/)")
     gen.add_argument("--fmi", choices=["2", "3", "both"], default="both", help="FMI version(s) (default both)")
     gen.add_argument("--quiet", action="store_true", help="no progress messages")
+    tele = sub.add_parser(
+        "generate-teleop",
+        help="build the teleoperator component FMUs (operator, master, slave, environment, channel)",
+        description="Build the robot-independent FMUs of the 1-DOF teleoperator into DIR (default generated/teleop).",
+    )
+    tele.add_argument("--out", metavar="DIR", default="generated/teleop", help="output folder")
+    tele.add_argument("--fmi", choices=["2", "3", "both"], default="both", help="FMI version(s) (default both)")
+    tele.add_argument("--quiet", action="store_true", help="no progress messages")
     bench = sub.add_parser(
         "bench",
         help="time the generated C model functions (ns per call, median)",
@@ -79,6 +87,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .checks import run_checks
         from .report import summary_dict, summary_text
 
+        if args.command == "generate-teleop":
+            from .generate import generate_teleop
+
+            generate_teleop(args.out, args.fmi, progress=None if args.quiet else print)
+            return 0
         if args.command == "generate":
             from .fmu.build import BuildError
             from .generate import generate

@@ -103,3 +103,65 @@ def generate(
         raise
     say(f"done: {out}")
     return manifest
+
+
+def teleop_components() -> list:
+    """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels."""
+    from .fmu.channel import channel_component
+    from .fmu.teleop_bodies import (
+        ENVIRONMENTS,
+        PROFILES,
+        environment_component,
+        human_operator_component,
+        master_component,
+        slave_component,
+    )
+
+    comps = [human_operator_component(p) for p in PROFILES]
+    comps += [master_component(), slave_component()]
+    comps += [environment_component(kind) for kind in ENVIRONMENTS]
+    comps.append(environment_component("constant", contact=True))
+    for wave in (False, True):
+        for strict in (False, True):
+            comps.append(channel_component(wave=wave, delay_min_positive=strict))
+    return comps
+
+
+def generate_teleop(
+    out_dir: str | Path = Path("generated") / "teleop",
+    fmi: str = "both",
+    progress: Callable[[str], None] | None = None,
+) -> dict:
+    """Build the teleoperator component FMUs into ``out_dir`` (fmi2/, fmi3/) with a manifest."""
+    from .fmu.build import build_fmu
+
+    say = progress or (lambda _msg: None)
+    if fmi not in ("2", "3", "both"):
+        raise ValueError("fmi must be '2', '3' or 'both'")
+    out = Path(out_dir)
+    versions = [2, 3] if fmi == "both" else [int(fmi)]
+    comps = teleop_components()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        files: dict[str, bytes] = {}
+        for k, version in enumerate(versions):
+            say(f"[{k + 1}/{len(versions)}] building {len(comps)} FMI {version}.0 teleoperator FMUs")
+            for c in comps:
+                rel = f"fmi{version}/{c.model_identifier}.fmu" if fmi == "both" else f"{c.model_identifier}.fmu"
+                build_fmu(c, version, tmp / rel)
+                files[rel] = (tmp / rel).read_bytes()
+        manifest = {
+            "generator": f"teleop-fmi modelgen {__version__}",
+            "fmi": fmi,
+            "outputs": {rel: _sha256(data) for rel, data in sorted(files.items())},
+        }
+        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    say(f"done: {out}")
+    return manifest
