@@ -106,7 +106,7 @@ def generate(
 
 
 def teleop_components() -> list:
-    """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels."""
+    """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels, controllers."""
     from .fmu.channel import channel_component
     from .fmu.teleop_bodies import (
         ENVIRONMENTS,
@@ -124,6 +124,10 @@ def teleop_components() -> list:
     for wave in (False, True):
         for strict in (False, True):
             comps.append(channel_component(wave=wave, delay_min_positive=strict))
+    from .fmu.teleop_controllers import teleop_controller_component
+
+    for law in ("adaptive", "jumping", "known_tv", "four_channel", "force_design"):
+        comps.append(teleop_controller_component(law))
     return comps
 
 

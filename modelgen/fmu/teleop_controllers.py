@@ -1,0 +1,425 @@
+"""Controller FMUs of the 1-DOF teleoperator (paper: "Adaptive Control of Teleoperation Systems", Eqs. 58–82).
+
+One template (``templates/fmu/teleop_controller.c.j2``), FMI 2.0 and 3.0, same style as the plant-side
+components of :mod:`.teleop_bodies` (port names x_m, v_m, a_m, tau_m, F_h / x_s, v_s, a_s, tau_s, F_e).
+Python references: :mod:`modelgen.teleop_laws`.  Laws (:func:`teleop_controller_component`):
+
+``adaptive`` → ``teleop_adaptive_slave`` (Eqs. 69–70)
+    inputs x_m, v_m, a_m, x_s, v_s; e = x_s − x_m, v = v_m − Λe, v̇ = a_m − Λ(v_s − v_m), s = v_s − v,
+    Y = [v̇, v, x_s]; τ_s = Y θ̂ − K_D s, θ̂̇ = −Γ Yᵀ s with Γ = diag(``Gamma[1..3]``).  **Convention**: the
+    paper's Eq. (70), Γ multiplies (not Γ⁻¹ as in the manipulator FMUs), V = ½(M s² + θ̃ᵀΓ⁻¹θ̃) with the
+    monitoring-only parameters ``theta_ref[1..3]`` = true (M, B, K) of slave + environment (Eq. 62).
+    Outputs tau_s, e, s, theta_hat[1..3], V.
+
+``jumping`` → ``teleop_jumping_slave`` (Eqs. 73–82), ``jumps`` switching times t_k[1..jumps] (known, Eq. 75),
+    l = jumps + 1 intervals [t_k[i−1], t_k[i]) (right-continuous, as the jumping environment):
+    τ_s = Y θ̂(t) − K_D s, θ̂(t) = [M̂, Σ B̂_i f_i(t), Σ K̂_i f_i(t)], adaptive laws (79–81) with ``gamma_m``,
+    ``gamma_b[i]``, ``gamma_k[i]``.  Outputs tau_s, e, s, theta_hat[1..3] (the active estimates), B_hat_k[i],
+    K_hat_k[i] (all), active (i with f_i = 1) and V of Eq. (78) from ``M_ref``, ``B_ref[i]``, ``K_ref[i]``.
+
+``force_design`` → ``teleop_master_force_design`` (Eqs. 71–72), see :func:`master_force_design_component`.
+    Replaces master FMU + force controller (the algebraic loop is removed analytically, not lagged).
+
+``four_channel`` → ``teleop_four_channel`` (Eqs. 58–59, ERRATA sign of 59)
+    τ_m = −C_m v_m − C_4 v_s − C_2 F_e, τ_s = −C_s v_s + C_1 v_m + C_3 F_h with C_m = Kv_m + Kx_m/s,
+    C_s = Kv_s + Kx_s/s (PD on the velocity-integrated positions, x(0) as reference), C_1 = C1_a s + C1_v
+    + C1_x/s applied to the master signals (a_m, v_m, x_m), C_4 = C4_a s + C4_v + C4_x/s applied to the slave
+    signals, C_2, C_3 static.  The defaults are Lawrence's transparent choice C_1 = Z_s + C_s, C_2 = C_3 = 1,
+    C_4 = −(Z_m + C_m) for the default master (M_m = 1, B_m = 2, K_m = 0) and slave (M_s = 2, B_s = 5,
+    K_s = 0) of :mod:`.teleop_bodies` (:func:`modelgen.teleop_laws.lawrence_transparent_gains`).
+
+``known_tv`` → ``teleop_known_tv_slave`` (Eqs. 83–87, Design I for known time-varying parameters)
+    τ_s = Y θ(t) + Ṁ(t) ẋ_s − K_D s with θ(t) = [M(t), B(t), K(t)] of teleop_slave (``M_s``, ``B_s``, ``K_s``)
+    + teleop_environment_smooth (``M0``, ``M1``, ``omega_M``, ``B0``, … with the same names and defaults):
+    M(t) = M_s + M0 + M1 sin(omega_M t), …, Ṁ = M1 omega_M cos(omega_M t) (t: FMU time).  Stateless.  Outputs
+    tau_s, e, s, theta[1..3] (the current θ(t)), V = ½ M(t) s² (Eq. 86; V̇ = −(B − ½Ṁ + K_D) s², Eq. 87).
+
+Sampling rule (all laws): the outputs depend directly on the inputs (direct feedthrough, declared in the
+ModelStructure) and are recomputed whenever inputs are set; over a communication step the inputs are held
+(ZOH), so the adaptation rates are constant in time except for the indicator functions f_i(t), and the FMU
+integrates them exactly: θ̂ += h θ̂̇, and B̂_i, K̂_i advance by the rate times the time spent in interval i (a
+switching time inside a step splits it).  The indicator in τ_s is f_i at the current time.
+
+Algebraic loop of the force design.  With (72), τ_m = M_m a_m + B_m v_m + K_m x_m − F_e needs the master
+acceleration that τ_m itself produces; substituting it into Eq. (56) gives 0·ẍ_m = F_h − F_e: the master's own
+dynamics cancel and the constraint F_h = F_e (Eq. 71) remains.  The master's motion is then fixed by the
+operator, Eq. (60), M_h ẍ_m + B_h ẋ_m + K_h x_m = F_h* − F_h = F_h* − F_e.  ``teleop_master_force_design``
+integrates exactly this reduced ODE (RK4, the same sub-stepping as the master FMU) from the operator's own
+force ``F_h_star`` (an output of the operator FMU that depends on time only) and ``F_e``, and outputs x_m,
+v_m, the acceleration a_m of the current state under the current inputs (feedthrough) and τ_m of Eq. (72)
+computed from that same a_m.  Fed back to the operator FMU (same M_h, B_h, K_h), the operator's
+F_h = F_h* − (M_h a_m + B_h v_m + K_h x_m) equals F_e up to rounding at every communication point, and Eq. (56)
+holds with that F_h and τ_m — no lagged acceleration, no iteration.  The price: the component needs the
+operator's impedance (M_h > 0, B_h, K_h as parameters), which the physical coupled system supplies by itself.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+from .build import environment
+from .component import Component, Field, Variable
+
+LAWS = ("adaptive", "jumping", "force_design", "four_channel", "known_tv")
+_INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\[([0-9]+)\]$")
+
+# default slave + environment: teleop_slave (M_s = 2, B_s = 5, K_s = 0) + teleop_environment_constant
+# (M_e = 0.5, B_e = 20, K_e = 1000)
+THETA_DEFAULT = (2.5, 25.0, 1000.0)
+MASTER_DEFAULT = (1.0, 2.0, 0.0)
+SLAVE_DEFAULT = (2.0, 5.0, 0.0)
+OPERATOR_DEFAULT = (0.3, 10.0, 100.0)
+PD_DEFAULT = {"Kv_m": 20.0, "Kx_m": 100.0, "Kv_s": 50.0, "Kx_s": 500.0}
+
+
+@dataclass(frozen=True)
+class _V:
+    name: str
+    field: str
+    start: float = 0.0
+    unit: str = ""
+    text: str = ""
+    depends_on: tuple[str, ...] = ()
+
+
+def _fields(groups: list[list[_V]]) -> list[Field]:
+    sizes: dict[str, int | None] = {"time": None}
+    for group in groups:
+        for v in group:
+            m = _INDEXED.match(v.field)
+            if m:
+                base, k = m.group(1), int(m.group(2))
+                sizes[base] = max(sizes.get(base) or 0, k + 1)
+            else:
+                sizes.setdefault(v.field, None)
+    return [Field(name, size) for name, size in sizes.items()]
+
+
+def _build(model_id, description, source, params, inputs, outputs, context, locals_=(), stop_time=2.0) -> Component:
+    variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]
+    for p in params:
+        variables.append(
+            Variable(
+                p.name, p.field, "parameter", "fixed", start=p.start, initial="exact", unit=p.unit, description=p.text
+            )
+        )
+    for u in inputs:
+        variables.append(Variable(u.name, u.field, "input", "continuous", start=0.0, unit=u.unit, description=u.text))
+    for y in outputs:
+        variables.append(
+            Variable(y.name, y.field, "output", "continuous", unit=y.unit, description=y.text, depends_on=y.depends_on)
+        )
+    model_c = (
+        environment()
+        .get_template("teleop_controller.c.j2")
+        .render(
+            model_identifier=model_id,
+            source=source,
+            starts=[{"name": p.name, "field": p.field, "value": repr(float(p.start))} for p in params],
+            **context,
+        )
+    )
+    return Component(
+        model_identifier=model_id,
+        description=description,
+        variables=variables,
+        fields=_fields([params, inputs, outputs, list(locals_)]),
+        model_source=model_c,
+        source=source,
+        stop_time=stop_time,
+        step_size=1e-3,
+    )
+
+
+def _slave_inputs() -> list[_V]:
+    return [
+        _V("x_m", "x_m", unit="m", text="master position"),
+        _V("v_m", "v_m", unit="m/s", text="master velocity"),
+        _V("a_m", "a_m", unit="m/s2", text="master acceleration"),
+        _V("x_s", "x_s", unit="m", text="slave position"),
+        _V("v_s", "v_s", unit="m/s", text="slave velocity"),
+    ]
+
+
+def _adaptive(law: str, jumps: int) -> Component:
+    inputs = _slave_inputs()
+    dep = tuple(u.name for u in inputs)
+    params = [
+        _V("Lambda", "Lambda", 20.0, "Hz", "Lambda > 0 of v = v_m - Lambda e (Eq. 69)"),
+        _V("KD", "KD", 100.0, "N.s/m", "K_D > 0 (Eq. 69/76)"),
+    ]
+    names = ("M", "B", "K")
+    if law == "adaptive":
+        params += [
+            _V(
+                f"Gamma[{k + 1}]",
+                f"Gamma[{k}]",
+                g,
+                "",
+                f"adaptation gain Gamma_{k + 1} of {names[k]} (rate -Gamma Y^T s, Eq. 70)",
+            )
+            for k, g in enumerate((1.0e3, 1.0e4, 1.0e7))
+        ]
+        params += [
+            _V(f"theta_hat0[{k + 1}]", f"theta_hat0[{k}]", 0.5 * THETA_DEFAULT[k], "", f"initial estimate of {n}")
+            for k, n in enumerate(names)
+        ]
+        params += [
+            _V(f"theta_ref[{k + 1}]", f"theta_ref[{k}]", THETA_DEFAULT[k], "", f"true {n} (monitoring: V only)")
+            for k, n in enumerate(names)
+        ]
+        extra_out: list[_V] = []
+        locals_: list[_V] = []
+        title = "adaptive slave control for unknown constant parameters (Eqs. 69-70)"
+        model_id = "teleop_adaptive_slave"
+        source = "teleop_controller_component('adaptive')"
+        stop = 2.0
+    else:
+        if isinstance(jumps, bool) or not isinstance(jumps, int) or jumps < 1:
+            raise ValueError(f"jumps must be an integer >= 1, got {jumps!r}")
+        L = jumps + 1
+        params += [
+            _V(f"t_k[{k + 1}]", f"t_k[{k}]", float(k + 1), "s", f"switching time {k + 1} (Eq. 75)")
+            for k in range(jumps)
+        ]
+        params.append(_V("gamma_m", "gamma_m", 1.0e3, "", "gamma_m > 0 (Eq. 79)"))
+        params += [
+            _V(f"gamma_b[{i + 1}]", f"gamma_b[{i}]", 1.0e4, "", f"gamma_b{i + 1} > 0 (Eq. 80)") for i in range(L)
+        ]
+        params += [
+            _V(f"gamma_k[{i + 1}]", f"gamma_k[{i}]", 1.0e7, "", f"gamma_k{i + 1} > 0 (Eq. 81)") for i in range(L)
+        ]
+        params.append(_V("M_hat0", "M_hat0", 0.5 * THETA_DEFAULT[0], "kg", "initial estimate of M"))
+        params += [
+            _V(f"B_hat0[{i + 1}]", f"B_hat0[{i}]", 10.0, "N.s/m", f"initial estimate of B_{i + 1}") for i in range(L)
+        ]
+        params += [
+            _V(f"K_hat0[{i + 1}]", f"K_hat0[{i}]", 500.0, "N/m", f"initial estimate of K_{i + 1}") for i in range(L)
+        ]
+        params.append(_V("M_ref", "M_ref", THETA_DEFAULT[0], "kg", "true M (monitoring: V only)"))
+        # defaults: teleop_slave + teleop_environment_jumping (B_k[i] = 10 i, K_k[i] = 500 i)
+        params += [
+            _V(f"B_ref[{i + 1}]", f"B_ref[{i}]", 5.0 + 10.0 * (i + 1), "N.s/m", f"true B_{i + 1} (V only)")
+            for i in range(L)
+        ]
+        params += [
+            _V(f"K_ref[{i + 1}]", f"K_ref[{i}]", 500.0 * (i + 1), "N/m", f"true K_{i + 1} (V only)") for i in range(L)
+        ]
+        extra_out = [
+            _V(f"B_hat_k[{i + 1}]", f"B_hat_k[{i}]", unit="N.s/m", text=f"estimate of B_{i + 1}") for i in range(L)
+        ]
+        extra_out += [
+            _V(f"K_hat_k[{i + 1}]", f"K_hat_k[{i}]", unit="N/m", text=f"estimate of K_{i + 1}") for i in range(L)
+        ]
+        extra_out.append(_V("active", "active", unit="1", text="index i with f_i(t) = 1 (Eq. 75)"))
+        locals_ = [_V("M_hat", "M_hat")]
+        title = f"adaptive slave control for jumping parameters, {jumps} switching times (Eqs. 73-82)"
+        model_id = "teleop_jumping_slave"
+        source = f"teleop_controller_component('jumping', jumps={jumps})"
+        stop = float(jumps + 1)
+    outputs = [
+        _V("tau_s", "tau_s", unit="N", text="slave control force tau_s = Y theta_hat - K_D s", depends_on=dep),
+        _V("e", "e", unit="m", text="position error e = x_s - x_m", depends_on=("x_m", "x_s")),
+        _V("s", "s", unit="m/s", text="s = v_s - v = de/dt + Lambda e", depends_on=("x_m", "v_m", "x_s", "v_s")),
+    ]
+    outputs += [
+        _V(f"theta_hat[{k + 1}]", f"theta_hat[{k}]", text=f"{'active ' if law == 'jumping' else ''}estimate of {n}")
+        for k, n in enumerate(names)
+    ]
+    outputs += extra_out
+    outputs.append(
+        _V(
+            "V",
+            "V",
+            text="Lyapunov value " + ("(Eq. 78)" if law == "jumping" else "1/2 (M s^2 + th~' Gamma^-1 th~)"),
+            depends_on=("x_m", "v_m", "x_s", "v_s"),
+        )
+    )
+    return _build(
+        model_id,
+        f"1-DOF teleoperator: {title}",
+        source,
+        params,
+        inputs,
+        outputs,
+        {"law": law, "title": title, "n_jumps": jumps if law == "jumping" else 0},
+        locals_=locals_,
+        stop_time=stop,
+    )
+
+
+def master_force_design_component() -> Component:
+    """``teleop_master_force_design``: master (56) + force design (72) + the operator's impedance (60), reduced
+    to M_h ẍ_m + B_h ẋ_m + K_h x_m = F_h* − F_e (module doc).  Inputs ``F_h_star``, ``F_e``; outputs ``x_m``,
+    ``v_m`` (state), ``a_m`` and ``tau_m`` (feedthrough from F_h_star, F_e)."""
+    Mm, Bm, Km = MASTER_DEFAULT
+    Mh, Bh, Kh = OPERATOR_DEFAULT
+    params = [
+        _V("M_m", "M_m", Mm, "kg", "master mass M_m (the controller's Z_m, Eq. 72)"),
+        _V("B_m", "B_m", Bm, "N.s/m", "master damping B_m"),
+        _V("K_m", "K_m", Km, "N/m", "master stiffness K_m"),
+        _V("M_h", "M_h", Mh, "kg", "operator mass M_h > 0 (Eq. 60; equal to the operator FMU's)"),
+        _V("B_h", "B_h", Bh, "N.s/m", "operator damping B_h >= 0 (Eq. 60)"),
+        _V("K_h", "K_h", Kh, "N/m", "operator stiffness K_h >= 0 (Eq. 60)"),
+        _V("x0", "x0", 0.0, "m", "initial position x_m(0)"),
+        _V("v0", "v0", 0.0, "m/s", "initial velocity v_m(0)"),
+        _V("solver_step", "solver_step", 1e-3, "s", "largest RK4 step inside a communication step"),
+    ]
+    inputs = [
+        _V("F_h_star", "F_h_star", unit="N", text="force generated by the operator F_h* (operator FMU output)"),
+        _V("F_e", "F_e", unit="N", text="force of the slave on the environment F_e"),
+    ]
+    dep = ("F_h_star", "F_e")
+    outputs = [
+        _V("x_m", "pos", unit="m", text="master position"),
+        _V("v_m", "vel", unit="m/s", text="master velocity"),
+        _V(
+            "a_m", "acc", unit="m/s2", text="master acceleration (F_h* - F_e - B_h v_m - K_h x_m) / M_h", depends_on=dep
+        ),
+        _V(
+            "tau_m",
+            "tau_m",
+            unit="N",
+            text="tau_m = M_m a_m + B_m v_m + K_m x_m - F_e (Eq. 72)",
+            depends_on=("F_e", "F_h_star"),
+        ),
+    ]
+    title = "master with the force design (Eq. 72) coupled to the operator (Eq. 60): F_h = F_e exactly"
+    return _build(
+        "teleop_master_force_design",
+        f"1-DOF teleoperator: {title}",
+        "master_force_design_component()",
+        params,
+        inputs,
+        outputs,
+        {"law": "force_design", "title": title, "n_jumps": 0},
+        locals_=[_V("x", "x[1]")],
+    )
+
+
+def _four_channel() -> Component:
+    Mm, Bm, Km = MASTER_DEFAULT
+    Ms, Bs, Ks = SLAVE_DEFAULT
+    g = {**PD_DEFAULT}
+    g.update(
+        {
+            "C1_a": Ms,
+            "C1_v": Bs + g["Kv_s"],
+            "C1_x": Ks + g["Kx_s"],
+            "C2": 1.0,
+            "C3": 1.0,
+            "C4_a": -Mm,
+            "C4_v": -(Bm + g["Kv_m"]),
+            "C4_x": -(Km + g["Kx_m"]),
+        }
+    )
+    text = {
+        "Kv_m": "C_m velocity gain (C_m = Kv_m + Kx_m/s)",
+        "Kx_m": "C_m position gain",
+        "Kv_s": "C_s velocity gain (C_s = Kv_s + Kx_s/s)",
+        "Kx_s": "C_s position gain",
+        "C1_a": "C_1 on a_m (C_1 = C1_a s + C1_v + C1_x/s; transparent: M_s)",
+        "C1_v": "C_1 on v_m (transparent: B_s + Kv_s)",
+        "C1_x": "C_1 on x_m (transparent: K_s + Kx_s)",
+        "C2": "C_2 on F_e (transparent: 1)",
+        "C3": "C_3 on F_h (transparent: 1)",
+        "C4_a": "C_4 on a_s (C_4 = C4_a s + C4_v + C4_x/s; transparent: -M_m)",
+        "C4_v": "C_4 on v_s (transparent: -(B_m + Kv_m))",
+        "C4_x": "C_4 on x_s (transparent: -(K_m + Kx_m))",
+    }
+    params = [_V(k, k, v, "", text[k]) for k, v in g.items()]
+    inputs = [
+        _V("x_m", "x_m", unit="m", text="master position"),
+        _V("v_m", "v_m", unit="m/s", text="master velocity"),
+        _V("a_m", "a_m", unit="m/s2", text="master acceleration"),
+        _V("x_s", "x_s", unit="m", text="slave position"),
+        _V("v_s", "v_s", unit="m/s", text="slave velocity"),
+        _V("a_s", "a_s", unit="m/s2", text="slave acceleration"),
+        _V("F_h", "F_h", unit="N", text="force of the operator on the master"),
+        _V("F_e", "F_e", unit="N", text="force of the slave on the environment"),
+    ]
+    outputs = [
+        _V(
+            "tau_m",
+            "tau_m",
+            unit="N",
+            text="tau_m = -C_m v_m - C_4 v_s - C_2 F_e (Eq. 58)",
+            depends_on=("x_m", "v_m", "x_s", "v_s", "a_s", "F_e"),
+        ),
+        _V(
+            "tau_s",
+            "tau_s",
+            unit="N",
+            text="tau_s = -C_s v_s + C_1 v_m + C_3 F_h (Eq. 59, ERRATA sign)",
+            depends_on=("x_m", "v_m", "a_m", "x_s", "v_s", "F_h"),
+        ),
+    ]
+    title = "four-channel bilateral control (Eqs. 58-59, ERRATA sign of 59)"
+    return _build(
+        "teleop_four_channel",
+        f"1-DOF teleoperator: {title}",
+        "teleop_controller_component('four_channel')",
+        params,
+        inputs,
+        outputs,
+        {"law": "four_channel", "title": title, "n_jumps": 0},
+    )
+
+
+def _known_tv() -> Component:
+    inputs = _slave_inputs()
+    dep = tuple(u.name for u in inputs)
+    Ms, Bs, Ks = SLAVE_DEFAULT
+    params = [
+        _V("Lambda", "Lambda", 20.0, "Hz", "Lambda > 0 of v = v_m - Lambda e"),
+        _V("KD", "KD", 100.0, "N.s/m", "K_D > 0, K_D > dM/2 - B (Eq. 87)"),
+        _V("M_s", "M_s", Ms, "kg", "slave mass"),
+        _V("B_s", "B_s", Bs, "N.s/m", "slave damping"),
+        _V("K_s", "K_s", Ks, "N/m", "slave stiffness"),
+        _V("M0", "M0", 0.5, "kg", "environment mass offset"),
+        _V("M1", "M1", 0.2, "kg", "environment mass amplitude"),
+        _V("omega_M", "omega_M", 2.0 * math.pi, "rad/s", "angular frequency of M_e"),
+        _V("B0", "B0", 20.0, "N.s/m", "offset of B_e"),
+        _V("B1", "B1", 5.0, "N.s/m", "amplitude of B_e"),
+        _V("omega_B", "omega_B", math.pi, "rad/s", "angular frequency of B_e"),
+        _V("K0", "K0", 1000.0, "N/m", "offset of K_e"),
+        _V("K1", "K1", 300.0, "N/m", "amplitude of K_e"),
+        _V("omega_K", "omega_K", 3.0 * math.pi, "rad/s", "angular frequency of K_e"),
+    ]
+    names = ("M", "B", "K")
+    outputs = [
+        _V("tau_s", "tau_s", unit="N", text="tau_s = Y theta(t) + dM xd_s - K_D s (Eq. 84)", depends_on=dep),
+        _V("e", "e", unit="m", text="position error e = x_s - x_m", depends_on=("x_m", "x_s")),
+        _V("s", "s", unit="m/s", text="s = v_s - v", depends_on=("x_m", "v_m", "x_s", "v_s")),
+    ]
+    outputs += [_V(f"theta[{k + 1}]", f"theta[{k}]", text=f"current {n}(t)") for k, n in enumerate(names)]
+    outputs.append(_V("V", "V", text="V = M(t) s^2 / 2 (Eq. 86)", depends_on=("x_m", "v_m", "x_s", "v_s")))
+    title = "slave control for known time-varying parameters (Eq. 84)"
+    return _build(
+        "teleop_known_tv_slave",
+        f"1-DOF teleoperator: {title}",
+        "teleop_controller_component('known_tv')",
+        params,
+        inputs,
+        outputs,
+        {"law": "known_tv", "title": title, "n_jumps": 0},
+    )
+
+
+def teleop_controller_component(law: str, jumps: int = 2) -> Component:
+    """The :class:`Component` of teleoperation law ``law`` (one of :data:`LAWS`; module doc).
+
+    ``jumps`` (≥ 1) is the number of switching times of ``law="jumping"``.  ``"force_design"`` returns
+    :func:`master_force_design_component` (it replaces the master FMU).
+    """
+    if law not in LAWS:
+        raise ValueError(f"law must be one of {', '.join(LAWS)}, got {law!r}")
+    if law in ("adaptive", "jumping"):
+        return _adaptive(law, jumps)
+    if law == "force_design":
+        return master_force_design_component()
+    if law == "known_tv":
+        return _known_tv()
+    return _four_channel()

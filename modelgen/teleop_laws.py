@@ -1,0 +1,252 @@
+"""Reference implementations of the teleoperation control laws (paper: "Adaptive Control of Teleoperation
+Systems", Eqs. 56–82), 1-DOF, as pure functions.  The controller FMUs of :mod:`modelgen.fmu.teleop_controllers`
+are checked against these to 1e-10.
+
+Conventions
+-----------
+- Signals (Eq. 69 ff.): e = x_s − x_m, v = v_m − Λ e, v̇ = a_m − Λ (v_s − v_m), s = v_s − v,
+  regressor Y = [v̇, v, x_s], θ = [M, B, K] of the slave + environment (Eq. 62).
+- Update law: the paper's convention of Eq. (70), θ̂̇ = −Γ Yᵀ s (Γ multiplies, it is *not* Γ⁻¹ as in the
+  manipulator FMUs of Eqs. 13–14), with V = ½(M s² + θ̃ᵀ Γ⁻¹ θ̃): a larger Γ adapts faster.
+- Four-channel structure with the ERRATA sign of Eq. (59): τ_s = −C_s v_s + C_1 v_m + C_3 F_h.
+- Sampling rule of the FMUs (zero-order hold): at a communication point the outputs follow the inputs just set;
+  over the step [t, t + h] the inputs are held, so the adaptation rates are constant (up to the indicator
+  functions of Eq. 75) and the FMU integrates them exactly (:func:`adaptive_step`, :func:`jumping_step`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+# ---------------------------------------------------------------------------------------------------------------
+# adaptive slave for unknown constant parameters (Eqs. 69–70)
+
+
+def slave_signals(x_m: float, v_m: float, a_m: float, x_s: float, v_s: float, Lam: float):
+    """(e, v, v̇, s, Y) of Eq. (69 ff.): e = x_s − x_m, v = v_m − Λe, v̇ = a_m − Λ(v_s − v_m), s = v_s − v,
+    Y = [v̇, v, x_s]."""
+    e = x_s - x_m
+    v = v_m - Lam * e
+    vd = a_m - Lam * (v_s - v_m)
+    s = v_s - v
+    return e, v, vd, s, np.array([vd, v, x_s])
+
+
+def adaptive_torque(Y: np.ndarray, theta_hat: np.ndarray, s: float, KD: float) -> float:
+    """Eq. (69/76): τ_s = Y θ̂ − K_D s."""
+    return float(-KD * s + sum(float(Y[k]) * float(theta_hat[k]) for k in range(3)))
+
+
+def adaptive_rate(Y: np.ndarray, s: float, Gamma: np.ndarray) -> np.ndarray:
+    """Eq. (70): θ̂̇ = −Γ Yᵀ s, Γ diagonal (the paper's convention: Γ, not Γ⁻¹)."""
+    return -np.asarray(Gamma, dtype=float) * np.asarray(Y, dtype=float) * s
+
+
+def adaptive_step(theta_hat: np.ndarray, Y: np.ndarray, s: float, Gamma: np.ndarray, h: float) -> np.ndarray:
+    """θ̂ after a step h with the inputs held: the rate (70) is constant, so θ̂ + h θ̂̇ is exact."""
+    return np.asarray(theta_hat, dtype=float) - h * np.asarray(Gamma, dtype=float) * np.asarray(Y, dtype=float) * s
+
+
+def adaptive_lyapunov(s: float, theta_hat: np.ndarray, theta: np.ndarray, Gamma: np.ndarray) -> float:
+    """V = ½(M s² + θ̃ᵀ Γ⁻¹ θ̃), θ̃ = θ̂ − θ, M = θ[0]; V̇ = −(K_D + B) s² along Eq. (69) (Theorem of Eq. 70)."""
+    tt = np.asarray(theta_hat, dtype=float) - np.asarray(theta, dtype=float)
+    return float(0.5 * theta[0] * s * s + 0.5 * np.sum(tt * tt / np.asarray(Gamma, dtype=float)))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# jumping parameters (Eqs. 73–82)
+
+
+def active_interval(t: float, t_k: Sequence[float]) -> int:
+    """Index i (0-based) with f_{i+1}(t) = 1 (Eq. 75): interval i is [t_k[i−1], t_k[i]) with t_k[−1] = −∞ and
+    t_k[l−1] = +∞ (the new value holds at a switching time, as in the jumping environment FMU)."""
+    i = 0
+    while i < len(t_k) and t >= t_k[i]:
+        i += 1
+    return i
+
+
+def indicators(t: float, t_k: Sequence[float]) -> np.ndarray:
+    """f(t) = (f_1(t), …, f_l(t)), l = len(t_k) + 1 (Eq. 75): exactly one entry is 1."""
+    f = np.zeros(len(t_k) + 1)
+    f[active_interval(t, t_k)] = 1.0
+    return f
+
+
+def indicator_integrals(a: float, b: float, t_k: Sequence[float]) -> np.ndarray:
+    """∫_a^b f_i(t) dt for every interval i: the length of [a, b] ∩ [t_k[i−1], t_k[i])."""
+    bounds = [-math.inf, *t_k, math.inf]
+    return np.array([max(0.0, min(b, bounds[i + 1]) - max(a, bounds[i])) for i in range(len(t_k) + 1)])
+
+
+def jumping_estimates(t: float, t_k: Sequence[float], M_hat: float, B_hat: np.ndarray, K_hat: np.ndarray):
+    """θ̂(t) = [M̂, Σ B̂_i f_i(t), Σ K̂_i f_i(t)] (the estimate under Eq. 76)."""
+    i = active_interval(t, t_k)
+    return np.array([M_hat, B_hat[i], K_hat[i]])
+
+
+def jumping_torque(t, t_k, M_hat, B_hat, K_hat, Y, s, KD) -> float:
+    """Eq. (76): τ_s = Y θ̂(t) − K_D s with the active estimates."""
+    return adaptive_torque(Y, jumping_estimates(t, t_k, M_hat, B_hat, K_hat), s, KD)
+
+
+def jumping_rates(t, t_k, Y, s, gamma_m, gamma_b, gamma_k):
+    """Eqs. (79–81): Ṁ = −γ_m v̇ s, B̂̇_i = −γ_bi f_i(t) v s, K̂̇_i = −γ_ki f_i(t) x_s s."""
+    f = indicators(t, t_k)
+    vd, v, x_s = (float(y) for y in Y)
+    return (
+        -gamma_m * vd * s,
+        -np.asarray(gamma_b, dtype=float) * f * v * s,
+        -np.asarray(gamma_k, dtype=float) * f * x_s * s,
+    )
+
+
+def jumping_step(t, h, t_k, M_hat, B_hat, K_hat, Y, s, gamma_m, gamma_b, gamma_k):
+    """(M̂, B̂, K̂) after [t, t + h] with the inputs held: Eqs. (79–81) integrated exactly, the indicator f_i
+    contributing the time spent in interval i (a switching time inside the step splits it)."""
+    w = indicator_integrals(t, t + h, t_k)
+    vd, v, x_s = (float(y) for y in Y)
+    M_new = M_hat - h * gamma_m * vd * s
+    B_new = np.asarray(B_hat, dtype=float) - np.asarray(gamma_b, dtype=float) * w * v * s
+    K_new = np.asarray(K_hat, dtype=float) - np.asarray(gamma_k, dtype=float) * w * x_s * s
+    return M_new, B_new, K_new
+
+
+def jumping_lyapunov(s, M, B, K, M_hat, B_hat, K_hat, gamma_m, gamma_b, gamma_k) -> float:
+    """Eq. (78): V = ½(M s² + M̃²/γ_m + Σ B̃_i²/γ_bi + Σ K̃_i²/γ_ki); V̇ = −(K_D + B(t)) s² (Eq. 82)."""
+    Bt = np.asarray(B_hat, dtype=float) - np.asarray(B, dtype=float)
+    Kt = np.asarray(K_hat, dtype=float) - np.asarray(K, dtype=float)
+    return float(
+        0.5 * M * s * s
+        + 0.5 * (M_hat - M) ** 2 / gamma_m
+        + 0.5 * np.sum(Bt * Bt / np.asarray(gamma_b, dtype=float))
+        + 0.5 * np.sum(Kt * Kt / np.asarray(gamma_k, dtype=float))
+    )
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# known time-varying parameters (Eqs. 83–87)
+
+
+def smooth_theta(t: float, p: dict) -> tuple[np.ndarray, float]:
+    """(θ(t), Ṁ(t)) of teleop_slave + teleop_environment_smooth: M = M_s + M0 + M1 sin(ω_M t),
+    B = B_s + B0 + B1 sin(ω_B t), K = K_s + K0 + K1 sin(ω_K t), Ṁ = M1 ω_M cos(ω_M t) (Eq. 83)."""
+    theta = np.array(
+        [
+            p["M_s"] + p["M0"] + p["M1"] * math.sin(p["omega_M"] * t),
+            p["B_s"] + p["B0"] + p["B1"] * math.sin(p["omega_B"] * t),
+            p["K_s"] + p["K0"] + p["K1"] * math.sin(p["omega_K"] * t),
+        ]
+    )
+    return theta, p["M1"] * p["omega_M"] * math.cos(p["omega_M"] * t)
+
+
+def known_tv_torque(Y: np.ndarray, theta: np.ndarray, dM: float, v_s: float, s: float, KD: float) -> float:
+    """Eq. (84): τ_s = Y θ(t) + Ṁ(t) ẋ_s − K_D s; with Eq. (83) it gives M(t) ṡ = −(B(t) + K_D) s (Eq. 85) and
+    V = ½ M(t) s² with V̇ = −(B − ½Ṁ + K_D) s² ≤ 0 under (87)."""
+    return float(dM * v_s - KD * s + sum(float(Y[k]) * float(theta[k]) for k in range(3)))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# force design on the master (Eqs. 71–72)
+
+
+def force_design_torque(x_m: float, v_m: float, a_m: float, F_e: float, M_m: float, B_m: float, K_m: float):
+    """Eq. (58) with the design (72) C_m = −Z_m, C_2 = 1, C_4 = 0: τ_m = Z_m v_m − F_e
+    = M_m a_m + B_m v_m + K_m x_m − F_e.  With Eq. (56) this gives F_h = F_e (Eq. 71: H11 = 0, H12 = −1)."""
+    return M_m * a_m + B_m * v_m + K_m * x_m - F_e
+
+
+def force_design_acceleration(x_m, v_m, F_h_star, F_e, M_h, B_h, K_h) -> float:
+    """Master acceleration of master + force design (72) + operator (60): the master equation reduces to
+    F_h = F_e, so Eq. (60) reads M_h ẍ_m + B_h ẋ_m + K_h x_m = F_h* − F_e (M_h > 0)."""
+    return (F_h_star - F_e - B_h * v_m - K_h * x_m) / M_h
+
+
+def force_design_master_step(x, v, F_h_star, F_e, M_h, B_h, K_h, h, solver_step):
+    """(x_m, v_m) after a communication step h with F_h*, F_e held: RK4 with ceil(h / solver_step) equal
+    sub-steps, the same arithmetic as the master FMU."""
+    n = max(1, math.ceil(h / solver_step - 1e-9))
+    dt = h / n
+
+    def acc(x_, v_):
+        return force_design_acceleration(x_, v_, F_h_star, F_e, M_h, B_h, K_h)
+
+    for _ in range(n):
+        k1x, k1v = v, acc(x, v)
+        k2x = v + 0.5 * dt * k1v
+        k2v = acc(x + 0.5 * dt * k1x, k2x)
+        k3x = v + 0.5 * dt * k2v
+        k3v = acc(x + 0.5 * dt * k2x, k3x)
+        k4x = v + dt * k3v
+        k4v = acc(x + dt * k3x, k4x)
+        x, v = (
+            x + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x),
+            v + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+        )
+    return x, v
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# four-channel structure (Eqs. 58–59, 68)
+
+
+def impedance_operator(a: float, v: float, x: float, ka: float, kv: float, kx: float) -> float:
+    """C(v) = ka v̇ + kv v + kx ∫v, i.e. the operator ka s + kv + kx/s acting on a velocity (positions are the
+    integrals of the velocities, x(0) the reference)."""
+    return ka * a + kv * v + kx * x
+
+
+def four_channel_torques(sig: dict, g: dict) -> tuple[float, float]:
+    """Eqs. (58–59), ERRATA sign: τ_m = −C_m v_m − C_4 v_s − C_2 F_e, τ_s = −C_s v_s + C_1 v_m + C_3 F_h.
+
+    ``sig``: x_m, v_m, a_m, x_s, v_s, a_s, F_h, F_e.  ``g``: C_m = Kv_m + Kx_m/s, C_s = Kv_s + Kx_s/s (PD on
+    the velocity-integrated positions), C_1 = C1_a s + C1_v + C1_x/s on the master signals, C_4 = C4_a s + C4_v
+    + C4_x/s on the slave signals, C_2, C_3 static gains.
+    """
+    Cm = impedance_operator(0.0, sig["v_m"], sig["x_m"], 0.0, g["Kv_m"], g["Kx_m"])
+    Cs = impedance_operator(0.0, sig["v_s"], sig["x_s"], 0.0, g["Kv_s"], g["Kx_s"])
+    C1 = impedance_operator(sig["a_m"], sig["v_m"], sig["x_m"], g["C1_a"], g["C1_v"], g["C1_x"])
+    C4 = impedance_operator(sig["a_s"], sig["v_s"], sig["x_s"], g["C4_a"], g["C4_v"], g["C4_x"])
+    tau_m = -Cm - C4 - g["C2"] * sig["F_e"]
+    tau_s = -Cs + C1 + g["C3"] * sig["F_h"]
+    return tau_m, tau_s
+
+
+def lawrence_transparent_gains(M_m, B_m, K_m, M_s, B_s, K_s, Kv_m, Kx_m, Kv_s, Kx_s) -> dict:
+    """Lawrence's transparent design (ERRATA): C_1 = Z_s + C_s, C_2 = 1, C_3 = 1, C_4 = −(Z_m + C_m), with
+    Z(s) = M s + B + K/s and C_m, C_s the PD laws; gives H = [[0, −1], [1, 0]] and Z_t = Z_e."""
+    return {
+        "Kv_m": Kv_m,
+        "Kx_m": Kx_m,
+        "Kv_s": Kv_s,
+        "Kx_s": Kx_s,
+        "C1_a": M_s,
+        "C1_v": B_s + Kv_s,
+        "C1_x": K_s + Kx_s,
+        "C2": 1.0,
+        "C3": 1.0,
+        "C4_a": -M_m,
+        "C4_v": -(B_m + Kv_m),
+        "C4_x": -(K_m + Kx_m),
+    }
+
+
+def hybrid_matrix(s: complex, Zm: complex, Zs: complex, Cm: complex, Cs: complex, C1, C2, C3, C4) -> np.ndarray:
+    """H of Eq. (68) at the Laplace variable s (impedances given at s), solved directly from Eqs. (56–59) in the
+    frequency domain: Z_m v_m = τ_m + F_h, Z_s v_s = τ_s − F_e with (58) and the ERRATA form of (59); returns
+    H with [F_h, v_h] = H [v_e, −F_e]."""
+    del s
+    # unknowns (F_h, v_m) given (v_s, F_e):
+    #   master: F_h − (Z_m + C_m) v_m = C_4 v_s + C_2 F_e
+    #   slave:  C_3 F_h + C_1 v_m = (Z_s + C_s) v_s + F_e
+    A = np.array([[1.0, -(Zm + Cm)], [C3, C1]], dtype=complex)
+    H = np.zeros((2, 2), dtype=complex)
+    for col, (v_s, minus_F_e) in enumerate(((1.0, 0.0), (0.0, 1.0))):
+        F_e = -minus_F_e
+        rhs = np.array([C4 * v_s + C2 * F_e, (Zs + Cs) * v_s + F_e], dtype=complex)
+        H[:, col] = np.linalg.solve(A, rhs)
+    return H
