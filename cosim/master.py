@@ -258,7 +258,7 @@ def run(
         for c in system.connections:
             into[c.dst].append(c)
         # per component: batched input set, batched output get (connected outputs + recorded ones)
-        wanted = record or sorted({f"{c.src}.{c.src_var}" for c in system.connections})
+        wanted = record or sorted({f"{c.src}.{c.src_var}" for c in system.connections} | set(system.record))
         out_names: dict[str, list[str]] = {n: [] for n in insts}
         for full in wanted:
             comp, var = full.split(".", 1)

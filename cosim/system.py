@@ -14,7 +14,8 @@ The compact YAML form (``cosim run system.yaml``)::
       - [controller.tau[1], plant.tau[1]]
 
 Paths are relative to the system file.  ``every: k`` steps a component every
-k macro steps (multi-rate).
+k macro steps (multi-rate).  ``record: [comp.var, …]`` adds outputs to the
+results besides the connected ones.
 """
 
 from __future__ import annotations
@@ -75,6 +76,7 @@ class System:
     loop_tolerance: float = 1e-10
     loop_iterations: int = 0  # 0: refuse algebraic loops
     source: str = "<memory>"
+    record: tuple[str, ...] = ()  # extra outputs to record, besides the connected ones
 
 
 def _split(endpoint: object, source: str, where: str) -> tuple[str, str]:
@@ -104,6 +106,7 @@ def parse_system(doc: object, source: str, base: Path) -> System:
         "loop_tolerance",
         "loop_iterations",
         "description",
+        "record",
     }
     for key in doc:
         if key not in allowed:
@@ -164,7 +167,13 @@ def parse_system(doc: object, source: str, base: Path) -> System:
     iters = doc.get("loop_iterations", 0)
     if isinstance(iters, bool) or not isinstance(iters, int) or iters < 0:
         raise SystemError_(source, "loop_iterations", "a non-negative integer", repr(iters))
-    return System(name, comps, tuple(conns), step, stop, algorithm, tol, iters, source)
+    record = doc.get("record", []) or []
+    if not isinstance(record, list) or not all(isinstance(r, str) and "." in r for r in record):
+        raise SystemError_(source, "record", "a list of 'component.variable'", repr(record))
+    for r in record:
+        if r.split(".", 1)[0] not in comps:
+            raise SystemError_(source, "record", f"a declared component (one of {', '.join(comps)})", r)
+    return System(name, comps, tuple(conns), step, stop, algorithm, tol, iters, source, tuple(record))
 
 
 def load_system(path: str | Path) -> System:

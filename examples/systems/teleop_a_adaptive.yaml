@@ -1,0 +1,34 @@
+# Scenario (a): 1-DOF teleoperation without delay, unknown constant environment,
+# adaptive slave (Eq. 70) and the force design (Eq. 72) on the master.
+# Claim (Theorem-3 style asymptotic weak transparency, Definition 3): F_h = F_e,
+# and v_s - v_m -> 0 as the adaptation converges.
+# Build the FMUs first: `modelgen generate-teleop --fmi 2` (writes generated/teleop/fmi2/ ... with --fmi 2:
+# generated/teleop/*.fmu).
+name: teleop_a_adaptive
+step: 0.001
+stop_time: 10.0
+components:
+  operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+                 parameters: {amplitude: 5.0, frequency: 0.5}}
+  master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
+  controller:   {fmu: ../../generated/teleop/teleop_adaptive_slave.fmu}
+  slave:        {fmu: ../../generated/teleop/teleop_slave.fmu}
+  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu}
+connections:
+  - ["operator.F_h_star", "master.F_h_star"]
+  - ["environment.F_e", "master.F_e"]
+  - ["master.x_m", "operator.x_m"]
+  - ["master.v_m", "operator.v_m"]
+  - ["master.a_m", "operator.a_m"]
+  - ["master.x_m", "controller.x_m"]
+  - ["master.v_m", "controller.v_m"]
+  - ["master.a_m", "controller.a_m"]
+  - ["slave.x_s", "controller.x_s"]
+  - ["slave.v_s", "controller.v_s"]
+  - ["controller.tau_s", "slave.tau_s"]
+  - ["slave.x_s", "environment.x_s"]
+  - ["slave.v_s", "environment.v_s"]
+  - ["slave.a_s", "environment.a_s"]
+  - ["environment.F_e", "slave.F_e"]
+record: ["operator.F_h", "controller.e", "controller.s", "controller.V", "controller.theta_hat[1]",
+         "controller.theta_hat[2]", "controller.theta_hat[3]"]
