@@ -13,7 +13,10 @@ components:
   master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
   controller:   {fmu: ../../generated/teleop/teleop_adaptive_slave.fmu}
   slave:        {fmu: ../../generated/teleop/teleop_slave.fmu}
-  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu}
+  # M0 = 0.05 kg: the accelerations couple master, slave controller and environment through the
+  # slave FMU's one-step-held a_s; that explicit loop has the per-step gain (M_e/M_h)(theta_hat_1/M_s)
+  # and must stay below 1 (the default M0 = 0.5 kg gives 1.04 and a spurious oscillation in the first 20 ms).
+  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu, parameters: {M0: 0.05}}
 connections:
   - ["operator.F_h_star", "master.F_h_star"]
   - ["environment.F_e", "master.F_e"]
