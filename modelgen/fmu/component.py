@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*(\[[0-9]+\])?$")
@@ -89,6 +90,26 @@ class Field:
     name: str
     size: int | None = None
     comment: str = ""
+
+
+_INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\[([0-9]+)\]$")
+
+
+def fields_from(designators: Iterable[str]) -> list[Field]:
+    """``ModelData`` fields for C lvalues such as ``"M"`` or ``"t_k[0]"``.
+
+    ``time`` first, then one field per name in first-use order; an indexed name
+    becomes an array sized by its largest index + 1.
+    """
+    sizes: dict[str, int | None] = {"time": None}
+    for designator in designators:
+        m = _INDEXED.match(designator)
+        if m:
+            base, k = m.group(1), int(m.group(2))
+            sizes[base] = max(sizes.get(base) or 0, k + 1)
+        else:
+            sizes.setdefault(designator, None)
+    return [Field(name, size) for name, size in sizes.items()]
 
 
 @dataclass

@@ -57,17 +57,15 @@ importer can iterate the initial loop to consistency.
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 from .build import environment
-from .component import Component, Field, Variable
+from .component import Component, Field, Variable, fields_from
 
 PROFILES = ("step", "ramp", "sine", "chirp", "table")
 ENVIRONMENTS = ("constant", "jumping", "smooth")
 DEFAULT_TABLE_POINTS = 4
 DEFAULT_SOLVER_STEP = 1e-3
-_INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\[([0-9]+)\]$")
 
 
 @dataclass(frozen=True)
@@ -81,17 +79,8 @@ class _Var:
 
 
 def _fields(groups: list[list[_Var]]) -> list[Field]:
-    """ModelData fields: ``time`` and one per scalar / array (size = largest index + 1), in first-use order."""
-    sizes: dict[str, int | None] = {"time": None}
-    for group in groups:
-        for v in group:
-            m = _INDEXED.match(v.field)
-            if m:
-                base, k = m.group(1), int(m.group(2))
-                sizes[base] = max(sizes.get(base) or 0, k + 1)
-            else:
-                sizes.setdefault(v.field, None)
-    return [Field(name, size) for name, size in sizes.items()]
+    """ModelData fields of the variables' C lvalues (see :func:`.component.fields_from`)."""
+    return fields_from(v.field for group in groups for v in group)
 
 
 def _component(

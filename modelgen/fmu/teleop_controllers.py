@@ -56,14 +56,12 @@ operator's impedance (M_h > 0, B_h, K_h as parameters), which the physical coupl
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 from .build import environment
-from .component import Component, Field, Variable
+from .component import Component, Field, Variable, fields_from
 
 LAWS = ("adaptive", "jumping", "force_design", "four_channel", "known_tv")
-_INDEXED = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)\[([0-9]+)\]$")
 
 # default slave + environment: teleop_slave (M_s = 2, B_s = 5, K_s = 0) + teleop_environment_constant
 # (M_e = 0.5, B_e = 20, K_e = 1000)
@@ -85,16 +83,8 @@ class _V:
 
 
 def _fields(groups: list[list[_V]]) -> list[Field]:
-    sizes: dict[str, int | None] = {"time": None}
-    for group in groups:
-        for v in group:
-            m = _INDEXED.match(v.field)
-            if m:
-                base, k = m.group(1), int(m.group(2))
-                sizes[base] = max(sizes.get(base) or 0, k + 1)
-            else:
-                sizes.setdefault(v.field, None)
-    return [Field(name, size) for name, size in sizes.items()]
+    """ModelData fields of the variables' C lvalues (see :func:`.component.fields_from`)."""
+    return fields_from(v.field for group in groups for v in group)
 
 
 def _build(model_id, description, source, params, inputs, outputs, context, locals_=(), stop_time=2.0) -> Component:
