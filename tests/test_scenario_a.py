@@ -20,6 +20,7 @@ from conftest import ROOT
 from scipy.integrate import solve_ivp
 
 import cosim
+from cosim.metrics import transparency
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
@@ -66,6 +67,10 @@ def test_asymptotic_weak_transparency(system_file):
     windows = [V[(t >= a) & (t < a + 1.0)].max() for a in np.arange(0.0, 10.0, 1.0)]
     assert all(b <= a * (1 + 1e-9) for a, b in itertools.pairwise(windows)), windows
     assert V[-1] < 0.5 * V[0]
+    # the same through the metrics of Definitions 2–5: Eq. (67) windowed mean squares fall
+    m = transparency(t, r["operator.F_h"], r["environment.F_e"], r["master.v_m"], r["slave.v_s"], window=2.0)
+    assert m.max_force_error < 1e-10 and m.velocity_error_ratio < 0.15
+    assert m.mean_square_velocity_error[-1] < 0.05 * m.mean_square_velocity_error[0]
 
 
 def monolithic(doc: dict, T: float, Me: float | None = None) -> np.ndarray:
