@@ -35,6 +35,51 @@ def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+def _write_bundle(
+    out: Path,
+    components: list,
+    fmi: str,
+    say: Callable[[str], None],
+    first_step: int,
+    steps: int,
+    files: dict[str, bytes] | None = None,
+    manifest_head: dict | None = None,
+) -> dict:
+    """Build ``components`` (and write ``files``) into a temporary sibling of ``out``, add
+    manifest.json with SHA-256 hashes, then replace ``out`` — nothing half-written is left behind."""
+    from .fmu.build import build_fmu
+
+    versions = [2, 3] if fmi == "both" else [int(fmi)]
+    files = dict(files or {})
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        for rel, data in files.items():
+            (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
+            (tmp / rel).write_bytes(data)
+        for k, version in enumerate(versions):
+            say(f"[{first_step + k}/{steps}] building {len(components)} FMI {version}.0 FMUs")
+            for c in components:
+                rel = f"fmi{version}/{c.model_identifier}.fmu" if fmi == "both" else f"{c.model_identifier}.fmu"
+                build_fmu(c, version, tmp / rel)
+                files[rel] = (tmp / rel).read_bytes()
+        manifest = {
+            "generator": f"teleop-fmi modelgen {__version__}",
+            **(manifest_head or {}),
+            "fmi": fmi,
+            "outputs": {rel: _sha256(data) for rel, data in sorted(files.items())},
+        }
+        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    say(f"done: {out}")
+    return manifest
+
+
 def generate(
     robot_path: str | Path,
     out_dir: str | Path | None = None,
@@ -43,7 +88,6 @@ def generate(
 ) -> dict:
     """Generate C code and FMUs for the robot at ``robot_path``; return the manifest."""
     from .ccode import model_functions
-    from .fmu.build import build_fmu
     from .fmu.controllers import LAWS, STRUCTURES, controller_component
     from .fmu.plant import dynamics_sources, plant_component
     from .fmu.trajectory import KINDS, trajectory_component
@@ -69,40 +113,10 @@ def generate(
             components.append(controller_component(robot, law, structure))
     for kind in KINDS:
         components.append(trajectory_component(kind, robot.dof, name=f"{robot.name}_trajectory"))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        files: dict[str, bytes] = {}
-        header, source = dynamics_sources(robot.name, model_functions(model, prefix=robot.name))
-        files[f"c/{robot.name}_dynamics.h"] = header.encode()
-        files[f"c/{robot.name}_dynamics.c"] = source.encode()
-        for k, version in enumerate(versions):
-            say(f"[{3 + k}/{steps}] building {len(components)} FMI {version}.0 FMUs")
-            for c in components:
-                rel = f"fmi{version}/{c.model_identifier}.fmu" if fmi == "both" else f"{c.model_identifier}.fmu"
-                build_fmu(c, version, tmp / rel)
-                files[rel] = (tmp / rel).read_bytes()
-        for rel, data in files.items():
-            path = tmp / rel
-            path.parent.mkdir(parents=True, exist_ok=True)
-            if not path.exists():
-                path.write_bytes(data)
-        manifest = {
-            "generator": f"teleop-fmi modelgen {__version__}",
-            "robot": robot.name,
-            "source": {"path": robot_path.name, "sha256": _sha256(robot_path.read_bytes())},
-            "fmi": fmi,
-            "outputs": {rel: _sha256(data) for rel, data in sorted(files.items())},
-        }
-        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        if out.exists():
-            shutil.rmtree(out)
-        tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    say(f"done: {out}")
-    return manifest
+    header, source = dynamics_sources(robot.name, model_functions(model, prefix=robot.name))
+    files = {f"c/{robot.name}_dynamics.h": header.encode(), f"c/{robot.name}_dynamics.c": source.encode()}
+    head = {"robot": robot.name, "source": {"path": robot_path.name, "sha256": _sha256(robot_path.read_bytes())}}
+    return _write_bundle(out, components, fmi, say, 3, steps, files, head)
 
 
 def teleop_components() -> list:
@@ -137,35 +151,7 @@ def generate_teleop(
     progress: Callable[[str], None] | None = None,
 ) -> dict:
     """Build the teleoperator component FMUs into ``out_dir`` (fmi2/, fmi3/) with a manifest."""
-    from .fmu.build import build_fmu
-
-    say = progress or (lambda _msg: None)
     if fmi not in ("2", "3", "both"):
         raise ValueError("fmi must be '2', '3' or 'both'")
-    out = Path(out_dir)
-    versions = [2, 3] if fmi == "both" else [int(fmi)]
-    comps = teleop_components()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        files: dict[str, bytes] = {}
-        for k, version in enumerate(versions):
-            say(f"[{k + 1}/{len(versions)}] building {len(comps)} FMI {version}.0 teleoperator FMUs")
-            for c in comps:
-                rel = f"fmi{version}/{c.model_identifier}.fmu" if fmi == "both" else f"{c.model_identifier}.fmu"
-                build_fmu(c, version, tmp / rel)
-                files[rel] = (tmp / rel).read_bytes()
-        manifest = {
-            "generator": f"teleop-fmi modelgen {__version__}",
-            "fmi": fmi,
-            "outputs": {rel: _sha256(data) for rel, data in sorted(files.items())},
-        }
-        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        if out.exists():
-            shutil.rmtree(out)
-        tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    say(f"done: {out}")
-    return manifest
+    steps = 2 if fmi == "both" else 1
+    return _write_bundle(Path(out_dir), teleop_components(), fmi, progress or (lambda _msg: None), 1, steps)

@@ -93,7 +93,9 @@ def _component(
     context: dict,
     stop_time: float = 2.0,
     locals_: list[_Var] | None = None,
+    template: str = "teleop_bodies.c.j2",
 ) -> Component:
+    """A component of scalar Float64 variables rendered from ``template`` (shared by the teleoperator modules)."""
     variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]
     for p in params:
         variables.append(
@@ -110,7 +112,7 @@ def _component(
     internal = locals_ or []
     model_c = (
         environment()
-        .get_template("teleop_bodies.c.j2")
+        .get_template(template)
         .render(
             model_identifier=model_id,
             source=source,

@@ -58,8 +58,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .build import environment
-from .component import Component, Field, Variable, fields_from
+from .component import Component
+from .teleop_bodies import _component
 
 LAWS = ("adaptive", "jumping", "force_design", "four_channel", "known_tv")
 
@@ -82,44 +82,18 @@ class _V:
     depends_on: tuple[str, ...] = ()
 
 
-def _fields(groups: list[list[_V]]) -> list[Field]:
-    """ModelData fields of the variables' C lvalues (see :func:`.component.fields_from`)."""
-    return fields_from(v.field for group in groups for v in group)
-
-
 def _build(model_id, description, source, params, inputs, outputs, context, locals_=(), stop_time=2.0) -> Component:
-    variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]
-    for p in params:
-        variables.append(
-            Variable(
-                p.name, p.field, "parameter", "fixed", start=p.start, initial="exact", unit=p.unit, description=p.text
-            )
-        )
-    for u in inputs:
-        variables.append(Variable(u.name, u.field, "input", "continuous", start=0.0, unit=u.unit, description=u.text))
-    for y in outputs:
-        variables.append(
-            Variable(y.name, y.field, "output", "continuous", unit=y.unit, description=y.text, depends_on=y.depends_on)
-        )
-    model_c = (
-        environment()
-        .get_template("teleop_controller.c.j2")
-        .render(
-            model_identifier=model_id,
-            source=source,
-            starts=[{"name": p.name, "field": p.field, "value": repr(float(p.start))} for p in params],
-            **context,
-        )
-    )
-    return Component(
-        model_identifier=model_id,
-        description=description,
-        variables=variables,
-        fields=_fields([params, inputs, outputs, list(locals_)]),
-        model_source=model_c,
-        source=source,
+    return _component(
+        model_id,
+        description,
+        source,
+        params,
+        inputs,
+        outputs,
+        context,
         stop_time=stop_time,
-        step_size=1e-3,
+        locals_=list(locals_),
+        template="teleop_controller.c.j2",
     )
 
 
