@@ -7,7 +7,10 @@ connectors (the connected inputs and outputs, with their FMI types), inline
 ``ssd:Connections``, and ``ssd:DefaultExperiment``.  The macro step, the
 algorithm and the multi-rate factors, which SSP 1.0 does not standardise,
 go into an ``ssc:Annotation`` of type ``org.teleop-fmi.cosim`` that other
-importers ignore.  ``read_ssd`` reads such files back (and any SSP 1.0
+importers ignore, with the extra recorded outputs (``record``).  The files
+validate against the SSP 1.0 schema (tested with the XSD shipped in fmpy)
+and FMPy's own SSP importer runs them (it ignores inline parameter
+bindings).  ``read_ssd`` reads such files back (and any SSP 1.0
 file using the same subset: FMU components, inline real parameters,
 connections).
 """
@@ -85,6 +88,7 @@ def write_ssd(system: System, path: str | Path) -> Path:
             "loopTolerance": repr(system.loop_tolerance),
             "loopIterations": str(system.loop_iterations),
             "every": " ".join(f"{c.name}:{c.every}" for c in system.components.values() if c.every != 1),
+            "record": " ".join(system.record),
         },
     )
     ET.indent(root)
@@ -120,6 +124,7 @@ def read_ssd(path: str | Path) -> System:
         "loopTolerance": "1e-10",
         "loopIterations": "0",
         "every": "",
+        "record": "",
     }
     for ann in root.iter(_q(SSC, "Annotation")):
         if ann.get("type") == ANNOTATION:
@@ -153,6 +158,9 @@ def read_ssd(path: str | Path) -> System:
         for comp in (c.src, c.dst):
             if comp not in comps:
                 raise SystemError_(source, f"Connection {c}", "declared components", comp)
+    for r in settings["record"].split():
+        if r.split(".", 1)[0] not in comps or "." not in r:
+            raise SystemError_(source, "Annotation record", "'component.variable' of declared components", r)
     exp = root.find(_q(SSD, "DefaultExperiment"))
     stop = float(exp.get("stopTime")) if exp is not None and exp.get("stopTime") else None
     if settings["stepSize"] is None or stop is None:
@@ -167,4 +175,5 @@ def read_ssd(path: str | Path) -> System:
         float(settings["loopTolerance"]),
         int(settings["loopIterations"]),
         source,
+        tuple(settings["record"].split()),
     )

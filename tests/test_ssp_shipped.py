@@ -1,0 +1,145 @@
+"""The shipped scenarios as SSP 1.0 ``.ssd`` files (examples/systems/*.ssd).
+
+Each compact YAML system has an ``.ssd`` next to it that references the FMI 2 component FMUs by relative
+paths.  Checked here: every ``.ssd`` validates against the SSP 1.0 XML schema (the XSD that FMPy ships),
+describes exactly the system of its YAML twin, and another SSP importer — FMPy's ``simulate_ssp`` —
+loads the shipped file unchanged and reproduces our Jacobi co-simulation.
+"""
+
+from __future__ import annotations
+
+import shutil
+import zipfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+import cosim
+
+SYSTEMS = ROOT / "examples" / "systems"
+YAMLS = sorted(SYSTEMS.glob("*.yaml"))
+
+
+def _mirror(tmp_path: Path, yaml_path: Path) -> tuple[Path, Path]:
+    """Copy a YAML system and its .ssd into tmp_path/examples/systems, with empty files standing in for the
+    FMUs at the same relative places (structure only: the loaders check that the files exist)."""
+    dst = tmp_path / "examples" / "systems"
+    dst.mkdir(parents=True, exist_ok=True)
+    ssd = yaml_path.with_suffix(".ssd")
+    for src in (yaml_path, ssd):
+        shutil.copy(src, dst / src.name)
+    text = yaml_path.read_text()
+    import yaml
+
+    for spec in yaml.safe_load(text)["components"].values():
+        fake = (dst / spec["fmu"]).resolve()
+        fake.parent.mkdir(parents=True, exist_ok=True)
+        fake.touch()
+    return dst / yaml_path.name, dst / ssd.name
+
+
+def test_every_yaml_scenario_ships_an_ssd():
+    missing = [p.name for p in YAMLS if not p.with_suffix(".ssd").is_file()]
+    assert not missing, f"run `cosim export-ssp` for {missing}"
+
+
+@pytest.mark.parametrize("yaml_path", YAMLS, ids=[p.stem for p in YAMLS])
+def test_shipped_ssd_is_valid_ssp_and_equals_its_yaml(yaml_path, tmp_path):
+    from fmpy.ssp.ssd import validate_tree
+    from lxml import etree
+
+    ssd = yaml_path.with_suffix(".ssd")
+    validate_tree(etree.parse(str(ssd)).getroot(), "SystemStructureDescription.xsd")  # raises if invalid
+    for comp in etree.parse(str(ssd)).getroot().iter("{*}Component"):
+        source = comp.get("source")
+        assert not Path(source).is_absolute() and source.endswith(".fmu"), source
+        assert "/fmi3/" not in source  # FMI 2 component FMUs
+    y, s = _mirror(tmp_path, yaml_path)
+    a, b = cosim.load_system(y), cosim.load_system(s)
+    assert a.name == b.name
+    assert (a.step, a.stop_time, a.algorithm, a.loop_tolerance, a.loop_iterations) == (
+        b.step,
+        b.stop_time,
+        b.algorithm,
+        b.loop_tolerance,
+        b.loop_iterations,
+    )
+    assert a.components == b.components
+    assert a.connections == b.connections
+    assert a.record == b.record
+
+
+def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch):
+    """FMPy reads the shipped scenario (a) ``.ssd`` (packed as SystemStructure.ssd, byte for byte) and runs it with
+    its own master, a Jacobi scheme that starts the connectors at 0; at t = 0 every output of this system is 0, so
+    it must agree with our Jacobi run to rounding."""
+    import fmpy.ssp.simulation as fs
+
+    from modelgen.fmu.build import build_fmu
+    from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
+    from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
+
+    if shutil.which("gcc") is None:
+        pytest.skip("needs gcc")
+    systems = tmp_path / "examples" / "systems"
+    systems.mkdir(parents=True)
+    fmus = tmp_path / "generated" / "teleop"
+    fmus.mkdir(parents=True)
+    for name, comp in {
+        "teleop_operator_sine": human_operator_component("sine"),
+        "teleop_master_force_design": master_force_design_component(),
+        "teleop_adaptive_slave": teleop_controller_component("adaptive"),
+        "teleop_slave": slave_component(),
+        "teleop_environment_constant": environment_component("constant"),
+    }.items():
+        build_fmu(comp, 2, fmus / f"{name}.fmu")
+    shipped = SYSTEMS / "teleop_a_adaptive.ssd"
+    ssd = systems / shipped.name
+    shutil.copy(shipped, ssd)
+    ssp = tmp_path / "teleop_a_adaptive.ssp"
+    with zipfile.ZipFile(ssp, "w") as zf:
+        zf.write(ssd, "SystemStructure.ssd")
+    real_extract = fs.extract
+
+    def extract(filename, *args, **kwargs):
+        # FMPy resolves component sources against the folder the .ssp is unpacked to: unpack it next to the
+        # shipped .ssd so that its relative paths ../../generated/teleop/*.fmu resolve as they do in the repo.
+        if str(filename).endswith(".ssp"):
+            unpacked = tmp_path / "unpacked" / "examples" / "systems"
+            unpacked.mkdir(parents=True, exist_ok=True)
+            (tmp_path / "unpacked" / "generated").mkdir(exist_ok=True)
+            if not (tmp_path / "unpacked" / "generated" / "teleop").exists():
+                (tmp_path / "unpacked" / "generated" / "teleop").symlink_to(fmus)
+            with zipfile.ZipFile(filename) as zf:
+                zf.extractall(unpacked)
+            return str(unpacked)
+        return real_extract(filename, *args, **kwargs)
+
+    monkeypatch.setattr(fs, "extract", extract)
+    # FMPy parses the inline ParameterBindings of the .ssd but its simulate_ssp applies only an explicit
+    # parameter set: hand it the values FMPy's own reader found in the file.
+    from fmpy.ssp.ssd import Parameter, ParameterSet, find_components, read_ssd
+
+    values = []
+    for comp in find_components(read_ssd(str(ssp)).system):
+        for binding in comp.parameterBindings:
+            for pset in binding.parameterValues:
+                values += [Parameter(name=f"{comp.name}.{p.name}", type="Real", value=p.value) for p in pset.parameters]
+    assert {p.name for p in values} == {"operator.amplitude", "operator.frequency", "environment.M0"}
+    h, stop = 1e-3, 0.5
+    theirs = fs.simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=ParameterSet(parameters=values))
+    system = cosim.load_system(ssd)
+    ours = cosim.run(replace(system, algorithm="jacobi", stop_time=stop, step=h))
+    # FMPy's row at time t holds the outputs after the step from t
+    n = len(theirs)
+    assert n == round(stop / h)
+    compared = 0
+    for name in ("master.x_m", "master.v_m", "slave.x_s", "slave.v_s", "environment.F_e", "controller.tau_s"):
+        mine = np.asarray(ours[name])[1 : n + 1]
+        assert np.abs(mine).max() > 1e-6, name  # the run does move
+        np.testing.assert_allclose(theirs[name], mine, rtol=1e-12, atol=1e-14 * np.abs(mine).max(), err_msg=name)
+        compared += 1
+    assert compared == 6
