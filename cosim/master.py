@@ -26,10 +26,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import fmpy
+import fmpy.fmi2 as fmi2
 import numpy as np
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi3 import FMU3Slave
+from fmpy.logging import addLoggerProxy
 from fmpy.model_description import read_model_description
 
 from .system import ComponentSpec, System
@@ -50,6 +52,7 @@ class Instance:
     feedthrough: dict[str, set[str]]  # output name -> inputs it depends on directly
     log: list[str] = field(default_factory=list)
     unzip_dir: str = ""
+    callbacks: object = None  # the FMI 2 callback struct (kept alive while the FMU lives)
 
     def vr(self, name: str) -> int:
         """Value reference of a variable, with a readable error."""
@@ -65,24 +68,33 @@ class Instance:
 
 
 class Batch:
-    """A fixed list of value references with a ctypes buffer, for one get or set call."""
+    """A fixed list of value references and a slice of a shared value buffer, for one get or set call.
 
-    def __init__(self, inst: Instance, names: list[str]):
+    The C entry points are fresh ctypes function objects *without* ``argtypes`` (argument conversion with
+    ``argtypes`` costs about 0.3 µs per call); every argument is therefore passed as a ctypes object of the
+    exact C type (``c_void_p`` handle, ``c_size_t`` counts, arrays for pointers).
+    """
+
+    def __init__(self, inst: Instance, names: list[str], buffer: ctypes.Array | None = None, offset: int = 0):
         self.inst = inst
         self.names = names
         n = len(names)
         self.n = n
+        self.offset = offset
         self.refs = (ctypes.c_uint32 * max(n, 1))(*[inst.vr(v) for v in names])
-        self.values = (ctypes.c_double * max(n, 1))()
+        if buffer is None:
+            self.values = (ctypes.c_double * max(n, 1))()
+        else:  # a view of buffer[offset : offset + n] (the batch writes/reads the shared buffer in place)
+            self.values = (ctypes.c_double * max(n, 1)).from_buffer(buffer, 8 * offset)
         fmu = inst.fmu
-        handle = fmu.component
-        # raw ctypes entry points (fmpy's wrappers add logging work on every call)
+        self.handle = ctypes.c_void_p(fmu.component)
+        count = ctypes.c_size_t(n)
         if inst.fmi3:
-            self._get, self._set = _raw(fmu, "fmi3GetFloat64", 5), _raw(fmu, "fmi3SetFloat64", 5)
-            self._args = (handle, self.refs, n, self.values, n)
+            self._get, self._set = fmu.dll["fmi3GetFloat64"], fmu.dll["fmi3SetFloat64"]
+            self._args = (self.handle, self.refs, count, self.values, count)
         else:
-            self._get, self._set = _raw(fmu, "fmi2GetReal", 4), _raw(fmu, "fmi2SetReal", 4)
-            self._args = (handle, self.refs, n, self.values)
+            self._get, self._set = fmu.dll["fmi2GetReal"], fmu.dll["fmi2SetReal"]
+            self._args = (self.handle, self.refs, count, self.values)
 
     def get(self) -> None:
         """Read the variables into ``values``."""
@@ -99,53 +111,16 @@ class Batch:
                 raise FMICallException("set", status)
 
 
-def _raw(fmu: object, name: str, nargs: int) -> object:
-    """The FMU's C function ``name`` with argument types set (value-reference/value arrays)."""
-    fn = getattr(fmu.dll, name)
-    types = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint32), ctypes.c_size_t, ctypes.POINTER(ctypes.c_double)]
-    fn.argtypes = types if nargs == 4 else [*types, ctypes.c_size_t]
-    fn.restype = ctypes.c_int
-    return fn
-
-
-def _stepper(inst: Instance) -> Callable[[float, float], None]:
-    """A doStep(t, h) callable on the raw C entry point; raises FMICallException on error."""
+def _step_call(inst: Instance, h: float) -> tuple[object, tuple]:
+    """The raw doStep entry point and its arguments after the time: ``fn(handle, t, *rest)``."""
     fmu = inst.fmu
-    handle = fmu.component
+    handle = ctypes.c_void_p(fmu.component)
     if inst.fmi3:
-        fn = fmu.dll.fmi3DoStep
-        flag = ctypes.POINTER(ctypes.c_bool)
-        fn.argtypes = [
-            ctypes.c_void_p,
-            ctypes.c_double,
-            ctypes.c_double,
-            ctypes.c_bool,
-            flag,
-            flag,
-            flag,
-            ctypes.POINTER(ctypes.c_double),
-        ]
         flags = [ctypes.c_bool() for _ in range(3)]
         last = ctypes.c_double()
-        refs = [ctypes.byref(f) for f in flags] + [ctypes.byref(last)]
-        fn.restype = ctypes.c_int
-
-        def step3(t: float, h: float) -> None:
-            status = fn(handle, t, h, True, *refs)
-            if status > 1:
-                raise FMICallException("fmi3DoStep", status)
-
-        return step3
-    fn2 = fmu.dll.fmi2DoStep
-    fn2.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
-    fn2.restype = ctypes.c_int
-
-    def step2(t: float, h: float) -> None:
-        status = fn2(handle, t, h, 1)
-        if status > 1:
-            raise FMICallException("fmi2DoStep", status)
-
-    return step2
+        rest = (ctypes.c_double(h), ctypes.c_bool(True), *[ctypes.byref(f) for f in flags], ctypes.byref(last))
+        return fmu.dll["fmi3DoStep"], (handle, rest)
+    return fmu.dll["fmi2DoStep"], (handle, (ctypes.c_double(h), ctypes.c_int(1)))
 
 
 def _instantiate(spec: ComponentSpec, start: float) -> Instance:
@@ -164,17 +139,28 @@ def _instantiate(spec: ComponentSpec, start: float) -> Instance:
         deps = unknown.dependencies
         feed[unknown.variable.name] = set(inputs) if deps is None else {d.name for d in deps if d.causality == "input"}
     inst = Instance(spec, fmu, fmi3, variables, feed, log, unzip)
+    labels = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
-    def logger(*args: object) -> None:
-        message = args[-1]
-        log.append(message.decode() if isinstance(message, bytes) else str(message))
+    def record(status: int, message: object) -> None:
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        log.append(f"[{labels[status] if 0 <= status < len(labels) else status}] {text}")
+        del log[:-50]  # keep the last messages only
 
     try:
         if fmi3:
-            fmu.instantiate(logMessage=None)
+            fmu.instantiate(logMessage=lambda _env, status, _category, message: record(status, message))
             fmu.enterInitializationMode(startTime=start)
         else:
-            fmu.instantiate()
+            # the FMI 2 logger is variadic: fmpy's C proxy formats the message, then calls the Python function
+            callbacks = fmi2CallbackFunctions()
+            callbacks.logger = fmi2CallbackLoggerTYPE(
+                lambda _env, _name, status, _category, message: record(status, message)
+            )
+            callbacks.allocateMemory = fmi2.defaultCallbacks.allocateMemory
+            callbacks.freeMemory = fmi2.defaultCallbacks.freeMemory
+            addLoggerProxy(ctypes.byref(callbacks))
+            inst.callbacks = callbacks  # alive as long as the instance
+            fmu.instantiate(callbacks=callbacks)
             fmu.setupExperiment(startTime=start)
             fmu.enterInitializationMode()
         if spec.parameters:
@@ -184,8 +170,10 @@ def _instantiate(spec: ComponentSpec, start: float) -> Instance:
             b.set()
         fmu.exitInitializationMode()
     except FMICallException as exc:
-        raise CosimError(f"{spec.name} ({spec.fmu.name}): initialisation failed: {exc}") from None
-    del logger
+        detail = "; ".join(log[-5:])
+        raise CosimError(
+            f"{spec.name} ({spec.fmu.name}): initialisation failed: {exc}" + (f" (log: {detail})" if detail else "")
+        ) from None
     return inst
 
 
@@ -235,6 +223,79 @@ def order_components(system: System, insts: dict[str, Instance]) -> list[str]:
     return order[::-1]
 
 
+def _compile(system, order, insts, gets, sets, into, feeds, every, profile, G, S):
+    """Straight-line Python for one communication point: ``exchange(k)`` (get/copy/set in the algorithm's
+    order) and ``advance(k, t)`` (doStep of every due component).  No loops, dict look-ups or attribute
+    accesses remain at run time; the status of every call is checked and names the component."""
+    ns: dict[str, object] = {"G": G, "S": S}
+    cell: dict[str, object] = {"who": None, "step_time": 0.0}
+    ns["cell"] = cell
+    ns["clock"] = _time.perf_counter
+    ns["T"] = ctypes.c_double()
+    ns["FMICallException"] = FMICallException
+    idx = {n: i for i, n in enumerate(order)}
+
+    def fail_code(name: str, what: str) -> list[str]:
+        return [f"    if st > 1: cell['who'] = {name!r}; raise FMICallException({what!r}, st)"]
+
+    def get(n: str) -> list[str]:
+        g = gets[n]
+        if not g.n:
+            return []
+        i = idx[n]
+        ns[f"GET{i}"], ns[f"GA{i}"] = g._get, g._args
+        return [f"    st = GET{i}(*GA{i})", *fail_code(n, "get")]
+
+    def put(n: str) -> list[str]:
+        s = sets[n]
+        if not s.n:
+            return []
+        i = idx[n]
+        ns[f"SET{i}"], ns[f"SA{i}"] = s._set, s._args
+        lines = []
+        for j, c in enumerate(into[n]):
+            src = gets[c.src]
+            lines.append(f"    S[{s.offset + j}] = G[{src.offset + src.names.index(c.src_var)}]")
+        return [*lines, f"    st = SET{i}(*SA{i})", *fail_code(n, "set")]
+
+    def due(n: str, body: list[str]) -> list[str]:
+        if every[n] == 1 or not body:
+            return body
+        return [f"    if k % {every[n]} == 0:", *["    " + line for line in body]]
+
+    code = ["def exchange(k):"]
+    if system.algorithm == "jacobi":
+        for n in order:
+            code += get(n)
+        for n in order:
+            code += due(n, put(n))
+    else:
+        position = {n: p for p, n in enumerate(order)}
+        for n in order:
+            # a component whose outputs feed through is re-read after its inputs are set; its first read is
+            # needed only if a component earlier in the order reads it (its outputs free of feedthrough)
+            early = any(position[c.dst] <= position[n] for c in system.connections if c.src == n)
+            if not feeds[n] or early or system.loop_iterations:
+                code += due(n, get(n))
+        for n in order:
+            code += due(n, put(n) + (get(n) if feeds[n] else []))
+    code.append("    return None")
+    code.append("def advance(k, t):")
+    code.append("    T.value = t")
+    for n in order:
+        i = idx[n]
+        fn, (handle, rest) = _step_call(insts[n], system.step * every[n])
+        ns[f"STEP{i}"], ns[f"H{i}"] = fn, handle
+        ns[f"R{i}"] = rest
+        call = [f"    st = STEP{i}(H{i}, T, *R{i})"]
+        if profile:
+            call = ["    c0 = clock()", *call, "    cell['step_time'] += clock() - c0"]
+        code += due(n, call + fail_code(n, "fmi3DoStep" if insts[n].fmi3 else "fmi2DoStep"))
+    code.append("    return None")
+    exec(compile("\n".join(code), f"<cosim {system.name}>", "exec"), ns)
+    return ns["exchange"], ns["advance"], cell
+
+
 def run(
     system: System,
     record: list[str] | None = None,
@@ -270,89 +331,53 @@ def run(
         for c in system.connections:
             if c.src_var not in out_names[c.src]:
                 out_names[c.src].append(c.src_var)
-        gets = {n: Batch(insts[n], out_names[n]) for n in insts}
-        sets = {n: Batch(insts[n], [c.dst_var for c in into[n]]) for n in insts}
-        source = {n: [(gets[c.src], gets[c.src].names.index(c.src_var)) for c in into[n]] for n in insts}
-        columns = [
-            (gets[full.split(".", 1)[0]], gets[full.split(".", 1)[0]].names.index(full.split(".", 1)[1]))
-            for full in wanted
-        ]
+        # all outputs read live in one buffer G (so a row of the record is one copy), all inputs set in S
+        G = (ctypes.c_double * (sum(len(out_names[n]) for n in insts) + 1))()  # + 1: room for empty batches
+        S = (ctypes.c_double * (sum(len(into[n]) for n in insts) + 1))()
+        gets: dict[str, Batch] = {}
+        sets: dict[str, Batch] = {}
+        g_off = s_off = 0
+        for n in insts:
+            gets[n] = Batch(insts[n], out_names[n], G, g_off)
+            sets[n] = Batch(insts[n], [c.dst_var for c in into[n]], S, s_off)
+            g_off += len(out_names[n])
+            s_off += len(into[n])
+        split = [f.split(".", 1) for f in wanted]
+        columns = [gets[comp].offset + gets[comp].names.index(var) for comp, var in split]
         units = [insts[f.split(".", 1)[0]].unit(f.split(".", 1)[1]) for f in wanted]
         feeds = {n: any(insts[n].feedthrough.get(v) for v in gets[n].names) for n in insts}
-        steppers = {n: _stepper(insts[n]) for n in insts}
         h = system.step
         steps = round(system.stop_time / h)
-        values = np.empty((steps + 1, len(wanted)))
         times = np.arange(steps + 1) * h
-        fmu_steps = 0
-        step_time = 0.0
+        every = {n: insts[n].spec.every for n in insts}
+        fmu_steps = sum((steps + every[n] - 1) // every[n] for n in insts)
+        exchange, advance, cell = _compile(system, order, insts, gets, sets, into, feeds, every, profile, G, S)
+        rows = np.empty((steps + 1, len(G)))
+        view = np.ctypeslib.as_array(G)
         clock = _time.perf_counter
         start = clock()
-
-        def exchange(k: int) -> None:
-            if system.algorithm == "jacobi":
-                for n in order:
-                    gets[n].get()
-                for n in order:
-                    if k % insts[n].spec.every == 0:
-                        s = sets[n]
-                        for j, (g, idx) in enumerate(source[n]):
-                            s.values[j] = g.values[idx]
-                        s.set()
-                return
-            # outputs that depend on no input are final at t_k: read everything first ...
-            for n in order:
-                if k % insts[n].spec.every == 0:  # a component not due holds its outputs
-                    gets[n].get()
-            # ... then set inputs in dependency order, re-reading direct-feedthrough outputs
-            for n in order:
-                if k % insts[n].spec.every == 0:
-                    s = sets[n]
-                    for j, (g, idx) in enumerate(source[n]):
-                        s.values[j] = g.values[idx]
-                    s.set()
-                    if feeds[n]:
-                        gets[n].get()
-
-        for k in range(steps + 1):
-            t = k * h
-            current = None
-            try:
+        k = 0
+        try:
+            for k in range(steps + 1):
                 exchange(k)
                 if system.loop_iterations:
                     for _ in range(system.loop_iterations):
-                        before = [list(g.values) for g in gets.values()]
+                        before = view.copy()
                         exchange(k)
-                        change = max(
-                            (abs(a - b) for g, old in zip(gets.values(), before) for a, b in zip(g.values, old)),
-                            default=0.0,
-                        )
-                        if change <= system.loop_tolerance:
+                        if float(np.abs(view - before).max(initial=0.0)) <= system.loop_tolerance:
                             break
-                for col, (g, idx) in enumerate(columns):
-                    values[k, col] = g.values[idx]
+                rows[k] = view
                 if k == steps:
                     break
-                for n in order:
-                    inst = insts[n]
-                    every = inst.spec.every
-                    if k % every == 0:
-                        current = n
-                        if profile:
-                            t0 = clock()
-                            steppers[n](t, h * every)
-                            step_time += clock() - t0
-                        else:
-                            steppers[n](t, h * every)
-                        fmu_steps += 1
-            except FMICallException as exc:
-                who = current or "an FMU"
-                log = "; ".join(insts[who].log[-5:]) if who in insts else ""
-                raise CosimError(f"{who}: {exc} at t = {t:g}" + (f" (log: {log})" if log else "")) from None
-            if progress is not None and k % max(steps // 100, 1) == 0:
-                progress(t / system.stop_time)
+                advance(k, k * h)
+                if progress is not None and k % max(steps // 100, 1) == 0:
+                    progress(k * h / system.stop_time)
+        except FMICallException as exc:
+            who = cell["who"] or "an FMU"
+            log = "; ".join(insts[who].log[-5:]) if who in insts else ""
+            raise CosimError(f"{who}: {exc} at t = {k * h:g}" + (f" (log: {log})" if log else "")) from None
         wall = clock() - start
-        return Result(times, list(wanted), units, values, wall, steps, fmu_steps, step_time)
+        return Result(times, list(wanted), units, rows[:, columns], wall, steps, fmu_steps, cell["step_time"])
     finally:
         for inst in insts.values():
             try:

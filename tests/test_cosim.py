@@ -197,3 +197,36 @@ def test_ssp_round_trip_runs_identically(fmus, tmp_path):
         k: v.parameters for k, v in system.components.items()
     }
     np.testing.assert_array_equal(cosim.run(again).values, cosim.run(system).values)
+
+
+def _channel_system(tmp_path, fmu, step, parameters) -> cosim.System:
+    doc = {
+        "name": "chan",
+        "step": step,
+        "stop_time": 0.1,
+        "components": {"channel": {"fmu": str(fmu), "parameters": parameters}},
+        "connections": [],
+    }
+    path = tmp_path / "chan.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return cosim.load_system(path)
+
+
+def test_fmu_errors_stop_the_run_with_the_fmus_log(tmp_path):
+    """An FMU that fails during a step or at initialisation stops the run; the error names the component and
+    time and carries the FMU's own log message (FMI 2 through fmpy's logger proxy, FMI 3 directly)."""
+    from modelgen.fmu.channel import channel_component
+
+    for version in (2, 3):
+        fmu = build_fmu(channel_component(delay_min_positive=True), version, tmp_path / f"strict{version}.fmu")
+        # initialisation passes (delay 2 ms >= min_step 1 ms), the first 5 ms step exceeds the delay
+        with pytest.raises(cosim.CosimError) as err:
+            cosim.run(_channel_system(tmp_path, fmu, 5e-3, {"delay": 2e-3, "min_step": 1e-3}))
+        msg = str(err.value)
+        assert msg.startswith("channel: ") and "at t = 0" in msg, msg
+        assert "communication step 0.005 s exceeds the minimum delay 0.002 s" in msg, msg
+        # a bad parameter fails at initialisation, with the FMU's reason
+        with pytest.raises(cosim.CosimError) as err:
+            cosim.run(_channel_system(tmp_path, fmu, 1e-3, {"delay": 1e-3, "min_step": -1.0}))
+        msg = str(err.value)
+        assert "initialisation failed" in msg and "min_step must be positive, got -1" in msg, msg
