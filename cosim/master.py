@@ -13,7 +13,9 @@ At each communication point t_k:
 An algebraic loop (a cycle through direct-feedthrough outputs) is refused with
 the loop named, or, with ``loop_iterations > 0``, iterated at each
 communication point until the loop's signals change by less than
-``loop_tolerance``.  Value references are resolved once; every get/set is one
+``loop_tolerance`` (a loop that has not converged after ``loop_iterations``
+sweeps stops the run with an error).  Connections must join an output to an
+input.  Value references are resolved once; every get/set is one
 batched call per FMU and direction.
 """
 
@@ -314,6 +316,11 @@ def run(
         for c in system.connections:
             insts[c.src].vr(c.src_var)
             insts[c.dst].vr(c.dst_var)
+            # FMI: a connection joins an output to an input (locals and parameters are not signals)
+            for inst, var, want in ((insts[c.src], c.src_var, "output"), (insts[c.dst], c.dst_var, "input")):
+                got = inst.variables[var].causality
+                if got != want:
+                    raise CosimError(f"connection {c}: {inst.spec.name}.{var} is a {got}, expected an {want}")
         order = list(system.components) if system.algorithm == "jacobi" else order_components(system, insts)
         into: dict[str, list] = {n: [] for n in insts}
         for c in system.connections:
@@ -364,8 +371,14 @@ def run(
                     for _ in range(system.loop_iterations):
                         before = view.copy()
                         exchange(k)
-                        if float(np.abs(view - before).max(initial=0.0)) <= system.loop_tolerance:
+                        change = float(np.abs(view - before).max(initial=0.0))
+                        if change <= system.loop_tolerance:
                             break
+                    else:
+                        raise CosimError(
+                            f"algebraic loop not converged at t = {k * h:g}: the outputs still changed by {change:.3g} "
+                            f"(> loop_tolerance {system.loop_tolerance:g}) after {system.loop_iterations} iterations"
+                        )
                 rows[k] = view
                 if k == steps:
                     break

@@ -208,7 +208,10 @@ def test_model_structure(fmus, variant, version):
             both = sorted([f"v_m[{i}]", f"F_s[{i}]"])
             assert deps[f"F_md[{i}]"] == ([f"v_m[{i}]"] if strict else both)
             assert deps[f"v_sd[{i}]"] == ([f"F_s[{i}]"] if strict else both)
-    assert len(deps) == 2 * S
+            # the received waves: through the line only (zero delay: both inputs)
+            assert deps[f"u_s[{i}]"] == ([] if strict else both)
+            assert deps[f"w_m[{i}]"] == ([] if strict else both)
+    assert len(deps) == (4 if wave else 2) * S
 
 
 def test_sources_compile_with_clang(tmp_path):

@@ -230,3 +230,36 @@ def test_fmu_errors_stop_the_run_with_the_fmus_log(tmp_path):
             cosim.run(_channel_system(tmp_path, fmu, 1e-3, {"delay": 1e-3, "min_step": -1.0}))
         msg = str(err.value)
         assert "initialisation failed" in msg and "min_step must be positive, got -1" in msg, msg
+
+
+def test_connections_join_outputs_to_inputs_and_loops_must_converge(fmus, tmp_path):
+    doc = {
+        "name": "bad",
+        "step": 1e-3,
+        "stop_time": 0.01,
+        "components": {"a": {"fmu": str(fmus["pd"])}, "b": {"fmu": str(fmus["pd"])}},
+        "connections": [["a.Kp[1]", "b.q[1]"]],
+    }
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(cosim.CosimError, match=r"a\.Kp\[1\] is a parameter, expected an output"):
+        cosim.run(cosim.load_system(path))
+    doc["connections"] = [["a.tau[1]", "b.tau[1]"]]
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(cosim.CosimError, match=r"b\.tau\[1\] is a output, expected an input"):
+        cosim.run(cosim.load_system(path))
+    # a.tau = Kp (q_d - b.tau), b.tau = -Kp a.tau: the sweep's gain is Kp^2 = 1e4, it diverges and must not
+    # pass silently
+    doc["connections"] = [["a.tau[1]", "b.q[1]"], ["b.tau[1]", "a.q[1]"]]
+    doc.update(loop_iterations=30, algorithm="jacobi")
+    doc["components"]["a"]["parameters"] = {"q_d[1]": 0.1}
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(cosim.CosimError, match=r"algebraic loop not converged at t = 0: .* after 30 iterations"):
+        cosim.run(cosim.load_system(path))
+    # with small gains it is a contraction (gain 0.25) and converges to the fixed point a.tau = 0.05 / 0.75
+    for comp in ("a", "b"):
+        doc["components"][comp]["parameters"] = {"Kp[1]": 0.5, "Kd[1]": 0.0, **({"q_d[1]": 0.1} if comp == "a" else {})}
+    doc["loop_iterations"] = 100
+    path.write_text(yaml.safe_dump(doc))
+    r = cosim.run(cosim.load_system(path))
+    np.testing.assert_allclose(r["a.tau[1]"], 0.05 / 0.75, rtol=1e-8)

@@ -28,7 +28,10 @@ backward is slave → master.
     and the energy put into the channel equals the wave energy in transit,
     ½∫_{t−T}^{t}(u_m² + w_s²) ≥ 0: passive for every constant T.  With zero delay the two
     sides are solved together: u_m = (r v_m + (2/r) F_s)/2, giving F_md = F_s, v_sd = v_m.
-    The locals ``u_m[i]``, ``u_s[i]``, ``w_s[i]``, ``w_m[i]`` expose the waves.
+    The received waves ``u_s[i]`` (at the slave) and ``w_m[i]`` (at the master) are outputs, so that
+    a controller beside the channel can solve the decoder algebra with its own law (no algebraic loop
+    through F_s → v_sd); the sent waves ``u_m[i]``, ``w_s[i]`` are locals.  With feedthrough the
+    received waves are declared to depend on both inputs (zero delay), without it on none.
 
 Delay model (both directions, both kinds; there is no mode switch: every effect is off at
 its default of zero, so "constant", "time-varying", "jitter" and "loss" are parameter
@@ -195,14 +198,17 @@ def channel_component(
                 ("w_m", "backward wave received at the master side"),
             )
         ):
+            received = label in ("u_s", "w_m")  # outputs: what a decoder beside the channel needs
             for i in range(S):
                 variables.append(
                     Variable(
                         f"{label}[{i + 1}]",
                         f"wave[{block * S + i}]",
-                        "local",
+                        "output" if received else "local",
                         "continuous",
                         description=f"{text}, signal {i + 1}",
+                        # through the line only with feedthrough (zero delay solves both sides together)
+                        depends_on=(f"F_s[{i + 1}]", f"v_m[{i + 1}]") if received and feedthrough else (),
                     )
                 )
 
