@@ -33,6 +33,7 @@ Hybrid = list[list[TF]]
 __all__ = [
     "check_force_design",
     "delay_margin",
+    "delayed_characteristic_roots",
     "delayed_closed_loop_poles",
     "direct_force_reflection_loop",
     "force_design",
@@ -44,6 +45,7 @@ __all__ = [
     "routh_array",
     "transmitted_impedance",
     "transmitted_impedance_response",
+    "wave_variable_loop",
 ]
 
 
@@ -429,3 +431,95 @@ def delayed_closed_loop_poles(L: TF, T: float, pade_order: int = 12) -> np.ndarr
     num, den = ct.pade(T, pade_order)
     P = ct.tf(num, den)
     return np.asarray(ct.poles(ct.feedback(_as_tf(L) * P, 1)))
+
+
+def _polys(G: TF) -> tuple[np.ndarray, np.ndarray]:
+    """Numerator and denominator coefficients (highest power first) of a SISO transfer function."""
+    return np.atleast_1d(np.squeeze(G.num[0][0])), np.atleast_1d(np.squeeze(G.den[0][0]))
+
+
+def delayed_characteristic_roots(L: TF, T: float, pade_order: int = 12, tol: float = 1e-10) -> np.ndarray:
+    """Roots of the exact characteristic quasi-polynomial of ``1 / (1 + L(s) e^{-sT})``.
+
+    ``chi(s) = den(s) + num(s) e^{-sT}`` with ``L = num/den`` as given (no cancellation), so it
+    also serves loops built from polynomials (e.g. :func:`wave_variable_loop`).  The poles of
+    :func:`delayed_closed_loop_poles` (Padé approximant of ``e^{-sT}``) seed Newton's method on
+    ``chi`` itself; seeds that converge (``|chi| <= tol (|den| + |num e^{-sT}|)``) are kept once
+    each.  A delayed system has infinitely many roots; these are those near the Padé poles
+    (the low-frequency ones, where the approximant is accurate), sorted by decreasing real
+    part, so element 0 is the rightmost root found: its real part is the growth rate and its
+    imaginary part the oscillation frequency (rad/s) of the dominant mode.
+    """
+    num, den = _polys(_as_tf(L))
+    dnum, dden = np.polyder(num), np.polyder(den)
+    if T == 0.0:
+        n = max(len(num), len(den))
+        char = np.pad(den, (n - len(den), 0)) + np.pad(num, (n - len(num), 0))
+        roots = np.roots(np.trim_zeros(char, "f"))
+        return roots[np.argsort(-roots.real, kind="stable")]
+
+    def chi(s: complex) -> tuple[complex, complex, float]:
+        e = np.exp(-s * T)
+        a, b = np.polyval(den, s), np.polyval(num, s) * e
+        return a + b, np.polyval(dden, s) + (np.polyval(dnum, s) - T * np.polyval(num, s)) * e, abs(a) + abs(b)
+
+    found: list[complex] = []
+    with np.errstate(all="ignore"):  # a seed far in the left half-plane may overflow e^{-sT}: it is dropped
+        for s in np.asarray(delayed_closed_loop_poles(L, T, pade_order), dtype=complex):
+            for _ in range(100):
+                f, df, _scale = chi(s)
+                if df == 0 or not np.isfinite(df):
+                    break
+                step = f / df
+                s = s - step
+                if abs(step) <= 1e-14 * (1.0 + abs(s)):
+                    break
+            f, _df, scale = chi(s)
+            if np.isfinite(f) and np.isfinite(scale) and abs(f) <= tol * max(scale, 1e-300):
+                if not any(abs(s - r) <= 1e-7 * (1.0 + abs(r)) for r in found):
+                    found.append(complex(s))
+    out = np.array(found, dtype=complex)
+    return out[np.argsort(-out.real, kind="stable")]
+
+
+def wave_variable_loop(Z_master: TF | float, Z_slave: TF | float, b: float) -> dict[str, Any]:
+    """Linear loop of a teleoperator coupled through a wave-variable (scattering) channel.
+
+    Port conventions of ``channel_wave`` (``modelgen.fmu.channel``): the master side is a load
+    ``Z_master`` driven by the channel, ``Z_master v_m = F_h* - F_md`` (e.g. master + operator,
+    ``Zm + Zh``); the slave side is a load ``F_s = Z_slave v_sd`` (e.g. the slave controller in
+    series with slave + environment, ``1/Z_slave = 1/Z_c + 1/(Zs + Ze)``).  With the waves
+    ``u = (b v + F)/r``, ``w = (b v - F)/r``, ``r = sqrt(2b)``, each termination reflects::
+
+        u_m = Gamma_m w_m,   Gamma_m = (b - Z_master)/(b + Z_master)
+        w_s = Gamma_s u_s,   Gamma_s = (b - Z_slave)/(b + Z_slave)
+
+    and ``u_s = e^{-sT} u_m``, ``w_m = e^{-sT} w_s`` close the loop: the characteristic equation
+    is ``1 - Gamma_m Gamma_s e^{-2sT} = 0``, a negative-feedback loop ``L e^{-2sT}`` with
+    ``L = -Gamma_m Gamma_s`` over the **round trip** ``2T``.  ``L`` is built from polynomials
+    (``Z = n/d``: ``L = -(b d_m - n_m)(b d_s - n_s) / ((b d_m + n_m)(b d_s + n_s))``) without
+    cancellation, so its denominator + numerator e^{-2sT} is the characteristic quasi-polynomial
+    (:func:`delayed_characteristic_roots`).  A passive termination (``Re Z(jw) >= 0``) has
+    ``|Gamma(jw)| <= 1``: the loop gain never exceeds 1 and the coupled system is stable for
+    every constant ``T`` (a simple root at ``s = 0`` appears when both terminations contain a
+    spring, ``Z ~ K/s``, and ``T > 0``: constant waves with the ports at rest hold any constant
+    force, a family of equilibria, the neutral mode of the position drift).  At ``T = 0`` the
+    characteristic polynomial is ``2b (d_m n_s + n_m d_s)``, i.e. ``Z_master + Z_slave = 0``:
+    the direct connection, whatever ``b`` (its root at ``s = 0`` is then the removable common
+    factor ``s`` of ``d_m`` and ``d_s``).
+
+    Returns ``"Gamma_m"``, ``"Gamma_s"`` (transfer functions), ``"loop"`` (``L``) and ``"b"``.
+    """
+    if not b > 0:
+        raise ValueError(f"the wave impedance b must be positive, got {b!r}")
+    nm, dm = _polys(_as_tf(Z_master))
+    ns, ds = _polys(_as_tf(Z_slave))
+    b = float(b)
+    plus_m, minus_m = np.polyadd(b * dm, nm), np.polysub(b * dm, nm)
+    plus_s, minus_s = np.polyadd(b * ds, ns), np.polysub(b * ds, ns)
+    return {
+        "Gamma_m": ct.tf(minus_m, plus_m),
+        "Gamma_s": ct.tf(minus_s, plus_s),
+        "loop": ct.tf(-np.polymul(minus_m, minus_s), np.polymul(plus_m, plus_s)),
+        "b": b,
+    }
