@@ -1,5 +1,5 @@
 """Reference implementations of the teleoperation control laws (paper: "Adaptive Control of Teleoperation
-Systems", Eqs. 56–82), 1-DOF, as pure functions.  The controller FMUs of :mod:`modelgen.fmu.teleop_controllers`
+Systems", Eqs. 56–108), 1-DOF, as pure functions.  The controller FMUs of :mod:`modelgen.fmu.teleop_controllers`
 are checked against these to 1e-10.
 
 Conventions
@@ -12,6 +12,9 @@ Conventions
 - Sampling rule of the FMUs (zero-order hold): at a communication point the outputs follow the inputs just set;
   over the step [t, t + h] the inputs are held, so the adaptation rates are constant (up to the indicator
   functions of Eq. 75) and the FMU integrates them exactly (:func:`adaptive_step`, :func:`jumping_step`).
+  For the time-varying laws (Eqs. 97–108) the rates vary inside the step through Y_0(t), Z(t) (and σ of the
+  estimate): σ = 0 (Eqs. 100–101) is still integrated exactly (:func:`param_tv_step`), the σ-modification
+  (105–108) by RK4 sub-steps with the time advancing (:func:`unparam_tv_step`).
 """
 
 from __future__ import annotations
@@ -148,6 +151,165 @@ def known_tv_torque(Y: np.ndarray, theta: np.ndarray, dM: float, v_s: float, s: 
     """Eq. (84): τ_s = Y θ(t) + Ṁ(t) ẋ_s − K_D s; with Eq. (83) it gives M(t) ṡ = −(B(t) + K_D) s (Eq. 85) and
     V = ½ M(t) s² with V̇ = −(B − ½Ṁ + K_D) s² ≤ 0 under (87)."""
     return float(dM * v_s - KD * s + sum(float(Y[k]) * float(theta[k]) for k in range(3)))
+
+
+def disturbed_tv_torque(Y: np.ndarray, theta0: np.ndarray, dM0: float, v_s: float, s: float, KD: float) -> float:
+    """Eq. (90), Design II for time-varying parameters with unknown disturbances:
+    τ_s = Y θ_0(t) + Ṁ_0(t) ẋ_s − K_D s − K_D s ‖Y‖² − K_D s ẋ_s², θ_0(t), M_0(t) the controller's known nominal
+    model (:func:`smooth_theta` of its own parameters), ‖Y‖ the Euclidean norm of Y = [v̇, v, x_s].
+
+    Verified (by hand, and numerically in the tests): with Eq. (83), θ = θ_0 + Δ_θ (88) and Ṁ = Ṁ_0 + Δ_M (the
+    disturbance of (89) enters through Ṁ, the only place M's model appears in (90)),
+    M ṡ = −Y Δ_θ − Δ_M ẋ_s − (B + K_D) s − K_D s (‖Y‖² + ẋ_s²); Young's inequality on the two disturbance
+    terms gives V̇ ≤ −(B + K_D − ½Ṁ) s² + (ρ1² + ρ2²)/(4K_D) for V = ½ M s² (Eq. 86), the bound under Eq. (90)."""
+    Y = np.asarray(Y, dtype=float)
+    yy = float(Y[0] * Y[0] + Y[1] * Y[1] + Y[2] * Y[2])
+    return known_tv_torque(Y, theta0, dM0, v_s, s, KD) - KD * s * yy - KD * s * v_s * v_s
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# adaptive control for unknown time-varying parameters (Eqs. 95–108)
+#
+# Parametrization of the smooth environment (teleop_slave + teleop_environment_smooth, Eq. 83):
+#   θ(t) = Y_0(t) θ_0, Y_0(t) = blockdiag([1, sin ω_M t], [1, sin ω_B t], [1, sin ω_K t])   (3×6, Eq. 95)
+#   θ_0 = [M_s + M0, M1, B_s + B0, B1, K_s + K0, K1]
+#   ½ Ṁ(t)(ẋ_s + v) = Z ψ_0, Z = ½ ω_M cos(ω_M t)(ẋ_s + v), ψ_0 = M1                          (Eq. 96)
+
+
+def tv_Y0(t: float, omega: Sequence[float]) -> np.ndarray:
+    """Y_0(t) of Eq. (95) for ω = (ω_M, ω_B, ω_K): blockdiag([1, sin ω_M t], [1, sin ω_B t], [1, sin ω_K t])."""
+    Y0 = np.zeros((3, 6))
+    for k in range(3):
+        Y0[k, 2 * k] = 1.0
+        Y0[k, 2 * k + 1] = math.sin(omega[k] * t)
+    return Y0
+
+
+def tv_Z(t: float, omega_M: float, v_s: float, v: float) -> float:
+    """Z of Eq. (96): ½ Ṁ(t)(ẋ_s + v) = Z ψ_0 with Z = ½ ω_M cos(ω_M t)(ẋ_s + v), ψ_0 = M1."""
+    return 0.5 * omega_M * math.cos(omega_M * t) * (v_s + v)
+
+
+def tv_estimate(t: float, omega: Sequence[float], theta_hat0: np.ndarray) -> np.ndarray:
+    """θ̂(t) = Y_0(t) θ̂_0, the current estimate of θ(t) = [M, B, K](t) (Eq. 95)."""
+    return tv_Y0(t, omega) @ np.asarray(theta_hat0, dtype=float)
+
+
+def param_tv_torque(t, omega, Y, theta_hat0, psi_hat0, v_s, v, s, KD) -> float:
+    """Eq. (97): τ_s = Y Y_0(t) θ̂_0 + Z ψ̂_0 − K_D s.
+
+    Verified: with Eq. (83) M ẍ_s + Ṁ ẋ_s + B ẋ_s + K x_s = τ_s and ẋ_s = s + v, M ṡ = τ_s − Y θ − Ṁ ẋ_s − B s, so
+    M ṡ = Y Y_0 θ̃_0 + Z ψ̂_0 − Ṁ(s + v) − (B + K_D) s (Eq. 98 with the factor Y_0 the OCR drops).  For V of
+    Eq. (99), ½Ṁ s² − Ṁ ẋ_s s = −½Ṁ (ẋ_s + v) s = −Z ψ_0 s, hence V̇ = s Y Y_0 θ̃_0 + s Z ψ̃_0 − (B + K_D) s²
+    + θ̃_0ᵀ Γ_θ⁻¹ θ̂̇_0 + ψ̃_0 Γ_ψ⁻¹ ψ̂̇_0, and the laws (100)–(101) leave V̇ = −(B + K_D) s² (the paper prints
+    −K_D s², which is an upper bound since B > 0)."""
+    W = np.asarray(Y, dtype=float) @ tv_Y0(t, omega)
+    return float(W @ np.asarray(theta_hat0, dtype=float) + tv_Z(t, omega[0], v_s, v) * psi_hat0 - KD * s)
+
+
+def unparam_tv_torque(t, omega, Y, theta_hat0, psi_hat0, v_s, v, s, KD) -> float:
+    """Eq. (104): τ_s = Y Y_0 θ̂_0 + Z ψ̂_0 − K_D s − K_D s ‖Y‖² − K_D s Y_1², Y_1 = ẋ_s + v (the paper's remark
+    under Eq. 103), ‖Y‖ the Euclidean norm of Y = [v̇, v, x_s].  The two damping terms dominate −s Y Δ_θ and
+    −s Δ_ψ with |Δ_ψ| < |Y_1| ρ2 by Young's inequality, giving Eq. (109)."""
+    Y = np.asarray(Y, dtype=float)
+    Y1 = v_s + v
+    yy = float(Y[0] * Y[0] + Y[1] * Y[1] + Y[2] * Y[2])
+    return param_tv_torque(t, omega, Y, theta_hat0, psi_hat0, v_s, v, s, KD) - KD * s * yy - KD * s * Y1 * Y1
+
+
+def sin_integral(omega: float, a: float, h: float) -> float:
+    """∫_a^{a+h} sin(ω τ) dτ = (2/ω) sin(ω(a + h/2)) sin(ωh/2) (0 for ω = 0; no cancellation for small ωh)."""
+    if omega == 0.0:
+        return 0.0
+    return 2.0 * math.sin(omega * (a + 0.5 * h)) * math.sin(0.5 * omega * h) / omega
+
+
+def param_tv_rates(t, omega, Y, s, v_s, v, Gamma_theta, Gamma_psi):
+    """Eqs. (100)–(101) at time t: θ̂̇_0 = −Γ_θ Y_0(t)ᵀ Yᵀ s, ψ̂̇_0 = −Γ_ψ Zᵀ s (Γ diagonal)."""
+    W = np.asarray(Y, dtype=float) @ tv_Y0(t, omega)
+    return -np.asarray(Gamma_theta, dtype=float) * W * s, -Gamma_psi * tv_Z(t, omega[0], v_s, v) * s
+
+
+def param_tv_step(t, h, omega, theta_hat0, psi_hat0, Y, s, v_s, v, Gamma_theta, Gamma_psi):
+    """(θ̂_0, ψ̂_0) after [t, t + h] with the inputs held (Y, s, ẋ_s, v constant): the rates (100)–(101) depend on
+    time only through sin(ω τ) and cos(ω_M τ), integrated exactly,
+    θ̂_0,2k −= Γ Y_k s h, θ̂_0,2k+1 −= Γ Y_k s ∫sin(ω_k τ)dτ, ψ̂_0 −= Γ_ψ s (ẋ_s + v) cos(ω_M(t + h/2)) sin(ω_M h/2)
+    (= Γ_ψ s (ẋ_s + v) ½[sin ω_M(t + h) − sin ω_M t])."""
+    G = np.asarray(Gamma_theta, dtype=float)
+    th = np.array(theta_hat0, dtype=float)
+    for k in range(3):
+        th[2 * k] -= G[2 * k] * float(Y[k]) * s * h
+        th[2 * k + 1] -= G[2 * k + 1] * float(Y[k]) * s * sin_integral(omega[k], t, h)
+    wM = omega[0]
+    psi = psi_hat0 - Gamma_psi * s * (v_s + v) * math.cos(wM * (t + 0.5 * h)) * math.sin(0.5 * wM * h)
+    return th, psi
+
+
+def tv_lyapunov(t, omega_M, s, theta_hat0, psi_hat0, theta0_ref, psi0_ref, Gamma_theta, Gamma_psi) -> float:
+    """Eq. (99): V = ½ M(t) s² + ½ θ̃_0ᵀ Γ_θ⁻¹ θ̃_0 + ½ ψ̃_0² / Γ_ψ with the monitoring-only true θ_0, ψ_0
+    (``theta0_ref``, ``psi0_ref``) and M(t) = θ_0,1 + θ_0,2 sin(ω_M t) from them."""
+    ref = np.asarray(theta0_ref, dtype=float)
+    M = ref[0] + ref[1] * math.sin(omega_M * t)
+    tt = np.asarray(theta_hat0, dtype=float) - ref
+    return float(
+        0.5 * M * s * s
+        + 0.5 * np.sum(tt * tt / np.asarray(Gamma_theta, dtype=float))
+        + 0.5 * (psi_hat0 - psi0_ref) ** 2 / Gamma_psi
+    )
+
+
+def sigma_switch(norm: float, bound: float, sigma0: float) -> float:
+    """Eqs. (107)–(108) (read as ERRATA's Eq. 19): 0 for ‖·‖ < M, σ0(‖·‖/M − 1) for M ≤ ‖·‖ < 2M, σ0 beyond."""
+    if norm < bound:
+        return 0.0
+    if norm < 2.0 * bound:
+        return sigma0 * (norm / bound - 1.0)
+    return sigma0
+
+
+def unparam_tv_rates(tau, omega, theta_hat0, psi_hat0, Y, s, v_s, v, Gamma_theta, Gamma_psi, bounds, sigma0):
+    """Eqs. (105)–(108) at time τ: θ̂̇_0 = −Γ_θ Y_0ᵀ Yᵀ s − Γ_θ σ_θ θ̂_0, ψ̂̇_0 = −Γ_ψ Z s − Γ_ψ σ_ψ ψ̂_0 with
+    σ_θ = σ(‖θ̂_0‖; M1, σ_θ0), σ_ψ = σ(|ψ̂_0|; M2, σ_ψ0); ``bounds`` = (M1, M2), ``sigma0`` = (σ_θ0, σ_ψ0)."""
+    th = np.asarray(theta_hat0, dtype=float)
+    G = np.asarray(Gamma_theta, dtype=float)
+    st = sigma_switch(float(np.sqrt(np.sum(th * th))), bounds[0], sigma0[0])
+    sp = sigma_switch(abs(psi_hat0), bounds[1], sigma0[1])
+    dth, dpsi = param_tv_rates(tau, omega, Y, s, v_s, v, G, Gamma_psi)
+    return dth - G * st * th, dpsi - Gamma_psi * sp * psi_hat0
+
+
+def unparam_substeps(h: float, solver_step: float, Gamma_theta, Gamma_psi, sigma0) -> int:
+    """RK4 sub-steps of a communication step h: the largest sub-step is min(solver_step, 0.5 / g) with
+    g = max(Γ_θ,j σ_θ0, Γ_ψ σ_ψ0), the fastest leakage rate of (105)–(106), so |λ dt| ≤ ½ where σ is active."""
+    g = max(max(float(x) for x in Gamma_theta) * sigma0[0], Gamma_psi * sigma0[1])
+    dt_max = solver_step if not (g > 0.0 and 0.5 / g < solver_step) else 0.5 / g
+    return max(1, math.ceil(h / dt_max - 1e-9))
+
+
+def unparam_tv_step(
+    t, h, omega, theta_hat0, psi_hat0, Y, s, v_s, v, Gamma_theta, Gamma_psi, bounds, sigma0, solver_step
+):
+    """(θ̂_0, ψ̂_0) after [t, t + h] with the inputs held: Eqs. (105)–(108) by classical RK4 with
+    :func:`unparam_substeps` equal sub-steps, the time τ advancing inside the step (Y_0(τ), Z(τ)) — the same
+    arithmetic as the FMU.  (σ depends on the estimate, so the σ = 0 closed form of :func:`param_tv_step` does
+    not apply.)"""
+    n = unparam_substeps(h, solver_step, Gamma_theta, Gamma_psi, sigma0)
+    dt = h / n
+    th = np.array(theta_hat0, dtype=float)
+    psi = float(psi_hat0)
+
+    def f(tau, a, b):
+        return unparam_tv_rates(tau, omega, a, b, Y, s, v_s, v, Gamma_theta, Gamma_psi, bounds, sigma0)
+
+    for i in range(n):
+        tau = t + i * dt
+        k1 = f(tau, th, psi)
+        k2 = f(tau + 0.5 * dt, th + 0.5 * dt * k1[0], psi + 0.5 * dt * k1[1])
+        k3 = f(tau + 0.5 * dt, th + 0.5 * dt * k2[0], psi + 0.5 * dt * k2[1])
+        k4 = f(tau + dt, th + dt * k3[0], psi + dt * k3[1])
+        th = th + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        psi = psi + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+    return th, psi
 
 
 # ---------------------------------------------------------------------------------------------------------------

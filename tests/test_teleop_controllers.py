@@ -1,4 +1,4 @@
-"""Teleoperation controller FMUs (Eqs. 58–87): conformance, each FMU against the Python reference of
+"""Teleoperation controller FMUs (Eqs. 58–108): conformance, each FMU against the Python reference of
 ``modelgen.teleop_laws`` (same random held inputs, same sampling rule, 1e-10), and closed loops with the
 plant-side FMUs of ``modelgen.fmu.teleop_bodies``:
 
@@ -7,22 +7,30 @@ plant-side FMUs of ``modelgen.fmu.teleop_bodies``:
 - jumping law (Eqs. 76–81) + jumping environment: errors decay after each jump, V (Eq. 78) non-increasing;
 - master with the force design (Eq. 72) + operator FMU (+ adaptive slave loop): F_h = F_e to rounding;
 - known time-varying parameters (Eq. 84) + smooth environment (Eq. 83): V = ½ M(t) s² decays, errors → small;
+- Design II with disturbances (Eq. 90): without disturbance errors → 0 (Theorem 5), with one |s| shrinks ∝ 1/K_D;
+- parametrizable variations (Eqs. 97–101): V of Eq. (99) non-increasing, errors → 0 (Theorem 6); the adaptation
+  integrals of the FMUs (exact for 100–101, RK4 for the σ-modification 105–108) against SciPy's solve_ivp;
+- unparametrizable variations (Eqs. 104–108): σ switches on when ‖θ̂_0‖ ≥ M_1 and keeps the estimates bounded;
 - four-channel hybrid matrix (Eq. 68, ERRATA) of Lawrence's transparent design and of the force design.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import shutil
+import subprocess
+import zipfile
 
 import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_driver import FmuDriver
+from scipy.integrate import solve_ivp
 
 from modelgen import teleop_laws as tl
-from modelgen.fmu.build import build_fmu
+from modelgen.fmu.build import CFLAGS, build_fmu
 from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import LAWS, teleop_controller_component
 
@@ -67,6 +75,15 @@ def test_model_structure_and_arguments(built):
     fd = deps("force_design")
     assert fd["x_m"] == fd["v_m"] == [] and fd["a_m"] == fd["tau_m"] == ["F_e", "F_h_star"]
     assert "F_h" in deps("four_channel")["tau_s"] and "F_e" in deps("four_channel")["tau_m"]
+    for law in ("disturbed_tv", "param_tv", "unparam_tv"):
+        d = deps(law)
+        assert d["tau_s"] == sorted(["x_m", "v_m", "a_m", "x_s", "v_s"]) and d["e"] == ["x_m", "x_s"], law
+        assert d["V"] == sorted(["x_m", "v_m", "x_s", "v_s"]), law
+    for law in ("param_tv", "unparam_tv"):
+        d = deps(law)
+        assert d["theta_hat0[6]"] == d["psi_hat0"] == d["theta_hat[3]"] == [], law
+    assert deps("unparam_tv")["sigma_theta"] == deps("unparam_tv")["sigma_psi"] == []
+    assert "sigma_theta" not in deps("param_tv") and "theta_hat0[7]" not in deps("param_tv")
     with pytest.raises(ValueError, match="law"):
         teleop_controller_component("pd")
     for jumps in (0, 1.5, True):
@@ -77,9 +94,38 @@ def test_model_structure_and_arguments(built):
 
 
 def test_bad_parameters_are_rejected(built):
-    for law, bad in (("adaptive", {"Gamma[2]": 0.0}), ("jumping", {"t_k[2]": 0.5}), ("force_design", {"M_h": 0.0})):
+    cases = (
+        ("adaptive", {"Gamma[2]": 0.0}),
+        ("jumping", {"t_k[2]": 0.5}),
+        ("force_design", {"M_h": 0.0}),
+        ("disturbed_tv", {"M1": 3.0}),  # M_s + M0 = 2.5: the nominal M_0(t) would not stay positive
+        ("disturbed_tv", {"KD": -1.0}),
+        ("param_tv", {"Gamma_theta[4]": 0.0}),
+        ("param_tv", {"theta0_ref[2]": 3.0}),  # monitoring M(t) = 2.5 + 3 sin(ω_M t) not positive
+        ("unparam_tv", {"sigma_psi0": 0.0}),
+        ("unparam_tv", {"M1_bound": -1.0}),
+        ("unparam_tv", {"solver_step": 0.0}),
+    )
+    for law, bad in cases:
         with pytest.raises(FMICallException):
             FmuDriver(built[law, 2], bad)
+    for law in ("disturbed_tv", "param_tv", "unparam_tv"):  # the defaults are valid
+        FmuDriver(built[law, 2], {}).close()
+
+
+@pytest.mark.skipif(shutil.which("clang") is None, reason="needs clang")
+def test_sources_compile_with_clang(built, tmp_path):
+    """gcc builds every FMU with -Wall -Wextra -Wpedantic -Werror (``build_fmu``); the same for clang."""
+    for law in LAWS:
+        dest = tmp_path / law
+        with zipfile.ZipFile(built[law, 3]) as zf:
+            zf.extractall(dest)
+        src = dest / "sources"
+        c_files = sorted(p.name for p in src.glob("*.c"))
+        proc = subprocess.run(
+            ["clang", *CFLAGS, "-shared", "-I.", *c_files, "-o", "x.so", "-lm"], cwd=src, capture_output=True, text=True
+        )
+        assert proc.returncode == 0, f"{law}: {proc.stderr}"
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -212,6 +258,179 @@ def test_known_tv_matches_reference(built, version):
     fmu.close()
 
 
+@pytest.mark.parametrize("version", VERSIONS)
+def test_disturbed_tv_matches_reference(built, version):
+    rng = np.random.default_rng(16)
+    Lam, KD = 8.0, 3.0
+    fmu = FmuDriver(built["disturbed_tv", version], {"Lambda": Lam, "KD": KD, **KNOWN_TV})
+    t = 0.0
+    for x in _slave_inputs(rng):
+        fmu.set(x)
+        e, _v, _vd, s, Y = tl.slave_signals(x["x_m"], x["v_m"], x["a_m"], x["x_s"], x["v_s"], Lam)
+        theta0, dM0 = tl.smooth_theta(t, KNOWN_TV)
+        tau = tl.disturbed_tv_torque(Y, theta0, dM0, x["v_s"], s, KD)
+        # the robust terms of Eq. (90) written out once more, independently of the reference function
+        extra = -KD * s * (float(Y @ Y) + x["v_s"] ** 2)
+        assert abs(tau - tl.known_tv_torque(Y, theta0, dM0, x["v_s"], s, KD) - extra) < 1e-12 * (1 + abs(tau))
+        got = fmu.get(["tau_s", "e", "s", "V", "theta[1]", "theta[2]", "theta[3]"])
+        np.testing.assert_allclose(got, [tau, e, s, 0.5 * theta0[0] * s * s, *theta0], rtol=1e-10, atol=1e-10)
+        fmu.step(H)
+        t += H
+    fmu.close()
+
+
+def _tv_setup(rng, unparam: bool):
+    """Random parameters of the param_tv / unparam_tv laws; σ bounds put ‖θ̂_0(0)‖ just below M_1."""
+    p = {
+        "Lambda": 8.0,
+        "KD": 3.0,
+        "omega": rng.uniform(2.0, 9.0, 3),
+        "Gt": rng.uniform(0.5, 3.0, 6),
+        "Gp": 1.7,
+        "th0": rng.uniform(0.5, 2.0, 6),
+        "psi": 0.4,
+        "ref": rng.uniform(2.0, 3.0, 6),
+        "psiref": 0.3,
+    }
+    p["ref"][1] = 0.5
+    start = {"Lambda": p["Lambda"], "KD": p["KD"], "Gamma_psi": p["Gp"], "psi0_init": p["psi"], "psi0_ref": 0.3}
+    start.update(zip(("omega_M", "omega_B", "omega_K"), p["omega"]))
+    for j in range(6):
+        start.update({f"Gamma_theta[{j + 1}]": p["Gt"][j], f"theta0_init[{j + 1}]": p["th0"][j]})
+        start[f"theta0_ref[{j + 1}]"] = p["ref"][j]
+    if unparam:
+        p["bounds"], p["sig0"], p["solver_step"] = (1.02 * float(np.linalg.norm(p["th0"])), 0.45), (2.0, 3.0), 0.004
+        start.update({"M1_bound": p["bounds"][0], "M2_bound": p["bounds"][1], "solver_step": p["solver_step"]})
+        start.update({"sigma_theta0": p["sig0"][0], "sigma_psi0": p["sig0"][1]})
+    return p, start
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("law", ["param_tv", "unparam_tv"])
+def test_adaptive_tv_matches_reference(built, law, version):
+    """Eqs. (97)/(104) and the adaptation (100–101)/(105–108) against the reference over 40 steps of 10 ms with
+    random held inputs; the unparam_tv run passes through all three branches of σ_θ (Eq. 107)."""
+    unparam = law == "unparam_tv"
+    rng = np.random.default_rng(17)
+    p, start = _tv_setup(rng, unparam)
+    fmu = FmuDriver(built[law, version], start)
+    names = ["tau_s", "e", "s", "V", "psi_hat0", *(f"theta_hat0[{j}]" for j in range(1, 7))]
+    names += [f"theta_hat[{k}]" for k in (1, 2, 3)] + (["sigma_theta", "sigma_psi"] if unparam else [])
+    th, psi, t = p["th0"], p["psi"], 0.0
+    branches = set()
+    for x in _slave_inputs(rng):
+        fmu.set(x)
+        e, v, _vd, s, Y = tl.slave_signals(x["x_m"], x["v_m"], x["a_m"], x["x_s"], x["v_s"], p["Lambda"])
+        torque = tl.unparam_tv_torque if unparam else tl.param_tv_torque
+        want = [
+            torque(t, p["omega"], Y, th, psi, x["v_s"], v, s, p["KD"]),
+            e,
+            s,
+            tl.tv_lyapunov(t, p["omega"][0], s, th, psi, p["ref"], p["psiref"], p["Gt"], p["Gp"]),
+            psi,
+            *th,
+            *tl.tv_estimate(t, p["omega"], th),
+        ]
+        if unparam:
+            st = tl.sigma_switch(float(np.linalg.norm(th)), p["bounds"][0], p["sig0"][0])
+            want += [st, tl.sigma_switch(abs(psi), p["bounds"][1], p["sig0"][1])]
+            branches.add(0 if st == 0.0 else 2 if st == p["sig0"][0] else 1)
+        np.testing.assert_allclose(fmu.get(names), want, rtol=1e-10, atol=1e-10)
+        fmu.step(H)
+        if unparam:
+            args = (p["Gt"], p["Gp"], p["bounds"], p["sig0"], p["solver_step"])
+            th, psi = tl.unparam_tv_step(t, H, p["omega"], th, psi, Y, s, x["v_s"], v, *args)
+        else:
+            th, psi = tl.param_tv_step(t, H, p["omega"], th, psi, Y, s, x["v_s"], v, p["Gt"], p["Gp"])
+        t += H
+    assert branches == ({0, 1, 2} if unparam else set())
+    fmu.close()
+
+
+def test_tv_regressor_and_torque_closed_forms():
+    """Y Y_0(t) θ_0 = Y θ(t) of the smooth environment (Eq. 95) and Z ψ_0 = ½Ṁ(ẋ_s + v) (Eq. 96) at random t;
+    Design I (97) with the true θ_0, ψ_0 equals the known-parameter law (84) (check of the parametrization)."""
+    rng = np.random.default_rng(18)
+    p = dict(KNOWN_TV)
+    omega = (p["omega_M"], p["omega_B"], p["omega_K"])
+    theta0 = [p["M_s"] + p["M0"], p["M1"], p["B_s"] + p["B0"], p["B1"], p["K_s"] + p["K0"], p["K1"]]
+    for t in rng.uniform(0.0, 5.0, 10):
+        x = dict(zip(("x_m", "v_m", "a_m", "x_s", "v_s"), rng.uniform(-1.5, 1.5, 5)))
+        _e, v, _vd, s, Y = tl.slave_signals(x["x_m"], x["v_m"], x["a_m"], x["x_s"], x["v_s"], 6.0)
+        theta, dM = tl.smooth_theta(t, p)
+        np.testing.assert_allclose(tl.tv_estimate(t, omega, theta0), theta, rtol=1e-14)
+        assert abs(tl.tv_Z(t, p["omega_M"], x["v_s"], v) * p["M1"] - 0.5 * dM * (x["v_s"] + v)) < 1e-13
+        tau_97 = tl.param_tv_torque(t, omega, Y, theta0, p["M1"], x["v_s"], v, s, 4.0)
+        # (84) is Y θ + Ṁ ẋ_s − K_D s, (97) is Y θ + ½Ṁ(ẋ_s + v) − K_D s: they differ by ½Ṁ(ẋ_s − v) = ½Ṁ s
+        assert abs(tau_97 - tl.known_tv_torque(Y, theta, dM, x["v_s"], s, 4.0) + 0.5 * dM * s) < 1e-11
+
+
+def test_tv_adaptation_integration_against_solve_ivp():
+    """The step integrals of the FMUs (reproduced by the reference) against a fine DOP853 solve of the rate
+    equations with the inputs held and t advancing, over one long step h = 50 ms.
+
+    - Eqs. (100–101), closed form: agreement to rounding (measured 2e-15, the estimates move by 2);
+    - Eqs. (105–108), RK4: fourth order while σ is smooth along the step — max errors for solver_step 10, 5,
+      2.5 ms: σ = 0 1.0e-9, 6.5e-11, 4.0e-12; ramp of (107) 1.7e-9, 1.1e-10, 7.0e-12; σ = σ_0 (θ and ψ)
+      3.7e-8, 2.3e-9, 1.4e-10 (estimates of size 1–5 moving by ~0.1);
+    - σ's derivative jumps at ‖θ̂_0‖ = M_1 (and 2M_1): a step crossing it has a local error of lower order, with a
+      scatter depending on where the kink falls in the sub-step (measured 1.4e-5, 1.8e-6, 1.7e-8 for solver_step
+      10, 2.5, 0.25 ms); still convergent."""
+    rng = np.random.default_rng(21)
+    omega, Gt, Gp = np.array([5.0, 3.0, 7.0]), rng.uniform(0.5, 3.0, 6), 1.7
+    x = dict(zip(("x_m", "v_m", "a_m", "x_s", "v_s"), rng.uniform(-0.5, 0.5, 5)))
+    _e, v, _vd, s, Y = tl.slave_signals(x["x_m"], x["v_m"], x["a_m"], x["x_s"], x["v_s"], 8.0)
+    th0, psi0 = rng.uniform(0.5, 2.0, 6), 0.4
+    t, h = 0.37, 0.05
+
+    def fine(rates, y0):
+        sol = solve_ivp(lambda tau, y: rates(tau, y), (t, t + h), y0, method="DOP853", rtol=1e-13, atol=1e-15,
+                        max_step=1e-4, dense_output=True)  # fmt: skip
+        assert sol.success
+        return sol
+
+    def param_rates(tau, y):
+        a, b = tl.param_tv_rates(tau, omega, Y, s, x["v_s"], v, Gt, Gp)
+        return [*a, b]
+
+    th, psi = tl.param_tv_step(t, h, omega, th0, psi0, Y, s, x["v_s"], v, Gt, Gp)
+    ref = fine(param_rates, [*th0, psi0]).y[:, -1]
+    assert np.abs(ref - np.r_[th0, psi0]).max() > 0.1  # the step does move the estimates
+    assert np.abs(np.r_[th, psi] - ref).max() < 1e-12
+    n0 = float(np.linalg.norm(th0))
+    sig0 = (2.0, 3.0)
+    # name: (M_1, M_2), ψ̂_0(0), and the range of ‖θ̂_0‖/M_1 and |ψ̂_0|/M_2 along the step (checked on the fine
+    # solution): σ_θ in one branch of Eq. (107) (σ_ψ likewise in (108)), or ‖θ̂_0‖ crossing M_1
+    cases = {
+        "zero": ((10.0 * n0, 10.0), psi0, (0.0, 1.0), (0.0, 1.0)),
+        "ramp": ((0.7 * n0, 10.0), psi0, (1.0, 2.0), (0.0, 1.0)),
+        "full": ((0.3 * n0, 0.5), 5.0, (2.0, np.inf), (2.0, np.inf)),
+        "kink": ((1.03 * n0, 10.0), psi0, (0.9, 1.1), (0.0, 1.0)),
+    }
+    for name, (bounds, p0, th_range, psi_range) in cases.items():
+
+        def rates(tau, y, bounds=bounds):
+            a, b = tl.unparam_tv_rates(tau, omega, y[:6], y[6], Y, s, x["v_s"], v, Gt, Gp, bounds, sig0)
+            return [*a, b]
+
+        sol = fine(rates, [*th0, p0])
+        y = sol.sol(np.linspace(t, t + h, 2001))
+        nth, npsi = np.linalg.norm(y[:6], axis=0) / bounds[0], np.abs(y[6]) / bounds[1]
+        assert th_range[0] <= nth.min() and nth.max() < th_range[1], (name, nth.min(), nth.max())
+        assert psi_range[0] <= npsi.min() and npsi.max() < psi_range[1], (name, npsi.min(), npsi.max())
+        if name == "kink":
+            assert nth.min() < 1.0 <= nth.max()
+        errors = []
+        for solver_step in (0.01, 0.0025, 0.00025) if name == "kink" else (0.01, 0.005, 0.0025):
+            a, b = tl.unparam_tv_step(t, h, omega, th0, p0, Y, s, x["v_s"], v, Gt, Gp, bounds, sig0, solver_step)
+            errors.append(float(np.abs(np.r_[a, b] - sol.y[:, -1]).max()))
+        assert errors[0] > errors[1] > errors[2], (name, errors)
+        if name == "kink":  # measured 1.4e-5, 1.8e-6, 1.7e-8
+            assert errors[-1] < 1e-7 and errors[0] / errors[2] > 100, (name, errors)
+        else:  # 4th order: 16 per halving, measured e.g. 3.7e-8, 2.3e-9, 1.4e-10 ("full")
+            assert errors[-1] < 1e-9 and errors[0] / errors[2] > 100, (name, errors)
+
+
 # ---------------------------------------------------------------------------------------------------------------
 # closed loops
 
@@ -226,12 +445,15 @@ def master_signal(t: float) -> tuple[float, float, float]:
     )
 
 
-def slave_loop(slave_path, ctl_path, env_path, T: float, ctl_start: dict, env_start: dict | None = None, h=1e-3):
-    """Gauss–Seidel: slave outputs → environment F_e, master signal → controller τ_s → slave; step all."""
+def slave_loop(
+    slave_path, ctl_path, env_path, T: float, ctl_start: dict, env_start: dict | None = None, h=1e-3, extra=()
+):
+    """Gauss–Seidel: slave outputs → environment F_e, master signal → controller τ_s → slave; step all.
+    ``extra``: further controller outputs to record (as ``rec["extra"]``, one column each)."""
     slave = FmuDriver(slave_path)
     env = FmuDriver(env_path, env_start or {})
     ctl = FmuDriver(ctl_path, ctl_start)
-    rec = {k: [] for k in ("t", "e", "dv", "V", "th")}
+    rec = {k: [] for k in ("t", "e", "dv", "V", "th", "extra")}
     n = round(T / h)
     for k in range(n + 1):
         t = k * h
@@ -251,6 +473,7 @@ def slave_loop(slave_path, ctl_path, env_path, T: float, ctl_start: dict, env_st
         rec["dv"].append(v_s - v_m)
         rec["V"].append(V)
         rec["th"].append(th)
+        rec["extra"].append(ctl.get(list(extra)) if extra else [])
         if k == n:
             break
         slave.set({"tau_s": tau_s, "F_e": F_e})
@@ -313,6 +536,74 @@ def test_known_tv_closed_loop_with_smooth_environment(built):
     assert (V[50:] - V[:-50]).max() <= 1e-7 * V[0], (V[50:] - V[:-50]).max() / V[0]
     late = t > 1.0
     assert dv[late].max() < 0.01 * dv[t < 0.1].max() and e[late].max() < 1e-4, (dv[late].max(), e[late].max())
+
+
+# a smooth environment that differs from the controllers' nominal model (defaults M1 = 0.2, ω_M = 2π, B1 = 5,
+# ω_B = π, K0 = 1000, K1 = 300, ω_K = 3π): Δ_θ, Δ_M ≠ 0 of Eqs. (88–89) and (102–103)
+ENV_DISTURBED = {"M1": 0.3, "omega_M": 3.0, "B1": 8.0, "omega_B": 5.0, "K0": 1100.0, "K1": 400.0, "omega_K": 11.0}
+
+
+def test_disturbed_tv_closed_loop(built):
+    """Eq. (90).  Without disturbance (environment = nominal model) the errors → 0 (Theorem 5, last sentence);
+    with the disturbance of ``ENV_DISTURBED`` they stay bounded and the late RMS of v_s − v_m falls with K_D
+    (Eqs. 92–94; measured 0.0247, 0.0184, 0.0119, 0.0068 for K_D = 25, 50, 100, 200, close to the 1/(B + K_D)
+    of the linear part).  K_D is kept at ≤ 200 here: the effective damping K_D(1 + ‖Y‖² + ẋ_s²) is sampled (ZOH),
+    and with the initial s ≈ −0.18 m/s of this loop (‖Y‖² ≈ 12) K_D = 400 makes the sampled loop unstable."""
+    rms = []
+    for KD in (25.0, 50.0, 100.0, 200.0):
+        exact = slave_loop(built["slave"], built["disturbed_tv", 2], built["env_smooth"], 3.0, {"KD": KD})
+        t, dv, e = exact["t"], np.abs(exact["dv"]), np.abs(exact["e"])
+        # measured late max |v_s − v_m| 2e-5 … 5e-6 (the co-simulation floor), |e| 4e-6 … 7e-7
+        assert dv[t > 1.5].max() < 2e-4 * dv[t < 0.1].max() and e[t > 1.5].max() < 1e-5, (KD, dv[t > 1.5].max())
+        res = slave_loop(built["slave"], built["disturbed_tv", 2], built["env_smooth"], 3.0, {"KD": KD}, ENV_DISTURBED)
+        late = res["t"] > 1.5
+        assert np.isfinite(res["dv"]).all() and np.abs(res["dv"][late]).max() < 0.5 * np.abs(res["dv"]).max()
+        rms.append(float(np.sqrt(np.mean(res["dv"][late] ** 2))))
+        assert rms[-1] > 100 * float(np.sqrt(np.mean(exact["dv"][late] ** 2)))  # the disturbance is felt
+    assert all(b < 0.85 * a for a, b in itertools.pairwise(rms)), rms
+    assert rms[-1] < 0.35 * rms[0], rms
+
+
+def test_param_tv_closed_loop_V_decreases_and_errors_vanish(built):
+    """Eqs. (97, 100–101) with teleop_slave + teleop_environment_smooth (defaults on both sides, so θ(t) = Y_0 θ_0
+    exactly, Eq. 95) and θ̂_0(0) = θ_0/2: V of Eq. (99) non-increasing over 50 ms windows (V̇ = −(B + K_D) s²;
+    measured: it never rises), V(4 s) = 0.022 V(0), |v_s − v_m| from 0.18 to 2.2e-3 (Theorem 6)."""
+    res = slave_loop(built["slave"], built["param_tv", 2], built["env_smooth"], 4.0, {})
+    t, dv, e, V = res["t"], np.abs(res["dv"]), np.abs(res["e"]), res["V"]
+    assert (V[50:] - V[:-50]).max() <= 1e-9 * V[0], (V[50:] - V[:-50]).max() / V[0]
+    assert V[-1] < 0.05 * V[0], V[-1] / V[0]
+    late = t > 3.0
+    assert dv[late].max() < 0.02 * dv[t < 0.1].max() and e[late].max() < 5e-4, (dv[late].max(), e[late].max())
+    assert np.isfinite(res["th"]).all() and np.abs(res["th"]).max() < 2000.0
+
+
+def test_unparam_tv_closed_loop_sigma_bounds_the_estimates(built):
+    """Eqs. (104–108) on the disturbed environment: without σ (M_1 = 1e9) ‖θ̂_0‖ drifts to 1330; with M_1 = 900
+    σ_θ switches on (Eq. 107) and ‖θ̂_0‖ stays below 1.3 M_1 and ends within 5 % of M_1 (measured max 1132,
+    end 914), the errors staying bounded (late RMS |v_s − v_m| 6.1e-3 against 5.9e-3 without σ)."""
+    names = ["sigma_theta", "sigma_psi", *(f"theta_hat0[{j}]" for j in range(1, 7))]
+    runs = {}
+    for M1 in (1e9, 900.0):
+        res = slave_loop(
+            built["slave"],
+            built["unparam_tv", 2],
+            built["env_smooth"],
+            4.0,
+            {"M1_bound": M1},
+            ENV_DISTURBED,
+            extra=names,
+        )
+        X = res["extra"]
+        runs[M1] = (res, X[:, 0], np.linalg.norm(X[:, 2:8], axis=1))
+    free, sig_free, norm_free = runs[1e9]
+    res, sig, norm = runs[900.0]
+    assert sig_free.max() == 0.0 and norm_free.max() > 1300.0
+    assert sig.max() > 0.0 and norm.max() < 1.3 * 900.0 and abs(norm[-1] / 900.0 - 1.0) < 0.05, norm.max()
+    # σ is the switching function of the recorded estimate (Eq. 107, σ_θ0 = 1e-6 by default)
+    np.testing.assert_allclose(sig, [tl.sigma_switch(n, 900.0, 1e-6) for n in norm], rtol=1e-12, atol=1e-20)
+    late = res["t"] > 2.0
+    for r in (free, res):
+        assert np.isfinite(r["dv"]).all() and np.sqrt(np.mean(r["dv"][late] ** 2)) < 0.01
 
 
 def test_force_design_with_operator_gives_F_h_equal_F_e(built):

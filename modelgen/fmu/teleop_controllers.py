@@ -1,4 +1,4 @@
-"""Controller FMUs of the 1-DOF teleoperator (paper: "Adaptive Control of Teleoperation Systems", Eqs. 58–82).
+"""Controller FMUs of the 1-DOF teleoperator (paper: "Adaptive Control of Teleoperation Systems", Eqs. 58–108).
 
 One template (``templates/fmu/teleop_controller.c.j2``), FMI 2.0 and 3.0, same style as the plant-side
 components of :mod:`.teleop_bodies` (port names x_m, v_m, a_m, tau_m, F_h / x_s, v_s, a_s, tau_s, F_e).
@@ -34,11 +34,50 @@ Python references: :mod:`modelgen.teleop_laws`.  Laws (:func:`teleop_controller_
     M(t) = M_s + M0 + M1 sin(omega_M t), …, Ṁ = M1 omega_M cos(omega_M t) (t: FMU time).  Stateless.  Outputs
     tau_s, e, s, theta[1..3] (the current θ(t)), V = ½ M(t) s² (Eq. 86; V̇ = −(B − ½Ṁ + K_D) s², Eq. 87).
 
+``disturbed_tv`` → ``teleop_disturbed_tv_slave`` (Eqs. 88–94, Design II for time-varying parameters with
+    unknown disturbances).  The parameters of ``known_tv`` (same names and defaults) are now the controller's
+    *nominal* model θ_0(t), M_0(t) (Eqs. 88–89); the true slave + environment may differ by bounded Δ_θ, Δ_M.
+    τ_s = Y θ_0(t) + Ṁ_0(t) ẋ_s − K_D s − K_D s ‖Y‖² − K_D s ẋ_s² (Eq. 90), ‖Y‖ the Euclidean norm of
+    Y = [v̇, v, x_s].  The disturbance of M is read as one of Ṁ = Ṁ_0 + Δ_M (the only way M enters Eq. 90; then
+    Young's inequality gives the bound under Eq. 90 with K_D > ½Ṁ_0 + ½ρ2 + k0).  Stateless.  Outputs tau_s, e, s,
+    theta[1..3] (the nominal θ_0(t)) and V = ½ M_0(t) s²: Eq. (86) with the *nominal* mass (the controller does
+    not know M; M and M_0 differ by a bounded amount, so V and ½ M s² bound each other up to constants).
+
+``param_tv`` → ``teleop_param_tv_slave`` (Eqs. 95–101, Design I for parametrizable variations).
+    θ(t) = Y_0(t) θ_0 (95) with the known Y_0(t) = blockdiag([1, sin ω_M t], [1, sin ω_B t], [1, sin ω_K t]) (3×6)
+    of the smooth environment, unknown constant θ_0 = [M_s+M0, M1, B_s+B0, B1, K_s+K0, K1]; ½Ṁ(ẋ_s + v) = Z ψ_0 (96)
+    with Z = ½ ω_M cos(ω_M t)(ẋ_s + v), ψ_0 = M1.  Frequencies ``omega_M``, ``omega_B``, ``omega_K`` are known
+    parameters.  τ_s = Y Y_0 θ̂_0 + Z ψ̂_0 − K_D s (97), θ̂̇_0 = −Γ_θ Y_0ᵀ Yᵀ s (100), ψ̂̇_0 = −Γ_ψ Z s (101),
+    Γ_θ = diag(``Gamma_theta[1..6]``), Γ_ψ = ``Gamma_psi`` (multiplying, as in Eq. 100; V uses Γ⁻¹).  Initial
+    estimates ``theta0_init[1..6]``, ``psi0_init``.  Verified derivation (see
+    :func:`modelgen.teleop_laws.param_tv_torque`): V of Eq. (99) has V̇ = −(B + K_D) s² — the paper's Eq. (98)
+    misses the factor Y_0 and its V̇ = −K_D s² drops the (helpful) B.  Outputs tau_s, e, s, theta_hat0[1..6],
+    psi_hat0, theta_hat[1..3] = Y_0(t) θ̂_0 (current estimate of [M, B, K](t)) and V of Eq. (99) from the
+    monitoring-only ``theta0_ref[1..6]``, ``psi0_ref`` (M(t) = θ_0,1 + θ_0,2 sin ω_M t of the reference).
+
+``unparam_tv`` → ``teleop_unparam_tv_slave`` (Eqs. 102–112, Design II for unparametrizable variations).
+    As ``param_tv`` plus τ_s −= K_D s ‖Y‖² + K_D s Y_1², Y_1 = ẋ_s + v (Eq. 104 with the paper's remark on Y_1),
+    and the σ-modification θ̂̇_0 = −Γ_θ Y_0ᵀYᵀ s − Γ_θ σ_θ θ̂_0 (105), ψ̂̇_0 = −Γ_ψ Z s − Γ_ψ σ_ψ ψ̂_0 (106) with the
+    switching σ of Eqs. (107–108) as in ERRATA (Eq. 19): σ = 0 below the bound, σ0(‖·‖/M − 1) up to twice it, σ0
+    beyond; parameters ``M1_bound`` (on the Euclidean ‖θ̂_0‖ of all six entries), ``M2_bound`` (on |ψ̂_0|),
+    ``sigma_theta0``, ``sigma_psi0``, ``solver_step``.  Extra outputs sigma_theta, sigma_psi.
+
 Sampling rule (all laws): the outputs depend directly on the inputs (direct feedthrough, declared in the
 ModelStructure) and are recomputed whenever inputs are set; over a communication step the inputs are held
-(ZOH), so the adaptation rates are constant in time except for the indicator functions f_i(t), and the FMU
-integrates them exactly: θ̂ += h θ̂̇, and B̂_i, K̂_i advance by the rate times the time spent in interval i (a
-switching time inside a step splits it).  The indicator in τ_s is f_i at the current time.
+(ZOH).  For ``adaptive`` and ``jumping`` the adaptation rates are then constant in time except for the indicator
+functions f_i(t), and the FMU integrates them exactly: θ̂ += h θ̂̇, and B̂_i, K̂_i advance by the rate times the
+time spent in interval i (a switching time inside a step splits it).  The indicator in τ_s is f_i at the current
+time.  For ``param_tv`` the rates (100–101) vary inside the step only through sin(ω τ), cos(ω_M τ): integrated
+exactly too (∫ sin ωτ dτ = (2/ω) sin(ω(t + h/2)) sin(ωh/2), no cancellation).  For ``unparam_tv`` σ depends on
+the estimate, so (105–106) are integrated by classical RK4 with the time advancing, n = ceil(h / dt_max) equal
+sub-steps, dt_max = min(solver_step, ½ / max(Γ_θ,j σ_θ0, Γ_ψ σ_ψ0)) (the leakage stays well inside RK4's
+stability region); fourth order while σ is smooth along the step, lower order at a step where ‖θ̂_0‖ crosses
+M_1 or 2M_1 (σ's derivative jumps there; measured in the tests against SciPy).  The Python references
+(:mod:`modelgen.teleop_laws`) do the same arithmetic.
+
+Sampled high-gain damping.  The Design II terms K_D s (‖Y‖² + ẋ_s²) (Eq. 90) and K_D s (‖Y‖² + Y_1²) (104) are
+nonlinear damping held over a step: the sampled loop needs roughly h K_D (1 + ‖Y‖² + …)/M < 2, which large
+initial errors (‖Y‖² grows with v̇ = a_m − Λ(v_s − v_m)) or a large K_D violate; the scenarios start from rest.
 
 Algebraic loop of the force design.  With (72), τ_m = M_m a_m + B_m v_m + K_m x_m − F_e needs the master
 acceleration that τ_m itself produces; substituting it into Eq. (56) gives 0·ẍ_m = F_h − F_e: the master's own
@@ -61,7 +100,7 @@ from dataclasses import dataclass
 from .component import Component
 from .teleop_bodies import _component
 
-LAWS = ("adaptive", "jumping", "force_design", "four_channel", "known_tv")
+LAWS = ("adaptive", "jumping", "force_design", "four_channel", "known_tv", "disturbed_tv", "param_tv", "unparam_tv")
 
 # default slave + environment: teleop_slave (M_s = 2, B_s = 5, K_s = 0) + teleop_environment_constant
 # (M_e = 0.5, B_e = 20, K_e = 1000)
@@ -332,13 +371,10 @@ def _four_channel() -> Component:
     )
 
 
-def _known_tv() -> Component:
-    inputs = _slave_inputs()
-    dep = tuple(u.name for u in inputs)
+def _nominal_params() -> list[_V]:
+    """M_s, B_s, K_s of teleop_slave and M0, M1, omega_M, … of teleop_environment_smooth (same names, defaults)."""
     Ms, Bs, Ks = SLAVE_DEFAULT
-    params = [
-        _V("Lambda", "Lambda", 20.0, "Hz", "Lambda > 0 of v = v_m - Lambda e"),
-        _V("KD", "KD", 100.0, "N.s/m", "K_D > 0, K_D > dM/2 - B (Eq. 87)"),
+    return [
         _V("M_s", "M_s", Ms, "kg", "slave mass"),
         _V("B_s", "B_s", Bs, "N.s/m", "slave damping"),
         _V("K_s", "K_s", Ks, "N/m", "slave stiffness"),
@@ -352,23 +388,132 @@ def _known_tv() -> Component:
         _V("K1", "K1", 300.0, "N/m", "amplitude of K_e"),
         _V("omega_K", "omega_K", 3.0 * math.pi, "rad/s", "angular frequency of K_e"),
     ]
+
+
+def _known_tv(law: str = "known_tv") -> Component:
+    inputs = _slave_inputs()
+    dep = tuple(u.name for u in inputs)
+    disturbed = law == "disturbed_tv"
+    params = [
+        _V("Lambda", "Lambda", 20.0, "Hz", "Lambda > 0 of v = v_m - Lambda e"),
+        _V(
+            "KD",
+            "KD",
+            100.0,
+            "N.s/m",
+            "K_D > 0, K_D > dM0/2 + rho2/2 + k0 (Eq. 90)" if disturbed else "K_D > 0, K_D > dM/2 - B (Eq. 87)",
+        ),
+        *_nominal_params(),
+    ]
+    if disturbed:
+        params = [
+            p if p.name in ("Lambda", "KD") else _V(p.name, p.field, p.start, p.unit, "nominal " + p.text)
+            for p in params
+        ]
     names = ("M", "B", "K")
+    if disturbed:
+        tau_text = "tau_s = Y theta0(t) + dM0 xd_s - K_D s (1 + |Y|^2 + xd_s^2) (Eq. 90)"
+        th_text, v_text = "nominal {}_0(t)", "V = M_0(t) s^2 / 2 (Eq. 86 with the nominal M_0)"
+        title = "slave control for time-varying parameters with unknown disturbances (Eq. 90, Design II)"
+        model_id = "teleop_disturbed_tv_slave"
+    else:
+        tau_text = "tau_s = Y theta(t) + dM xd_s - K_D s (Eq. 84)"
+        th_text, v_text = "current {}(t)", "V = M(t) s^2 / 2 (Eq. 86)"
+        title = "slave control for known time-varying parameters (Eq. 84)"
+        model_id = "teleop_known_tv_slave"
     outputs = [
-        _V("tau_s", "tau_s", unit="N", text="tau_s = Y theta(t) + dM xd_s - K_D s (Eq. 84)", depends_on=dep),
+        _V("tau_s", "tau_s", unit="N", text=tau_text, depends_on=dep),
         _V("e", "e", unit="m", text="position error e = x_s - x_m", depends_on=("x_m", "x_s")),
         _V("s", "s", unit="m/s", text="s = v_s - v", depends_on=("x_m", "v_m", "x_s", "v_s")),
     ]
-    outputs += [_V(f"theta[{k + 1}]", f"theta[{k}]", text=f"current {n}(t)") for k, n in enumerate(names)]
-    outputs.append(_V("V", "V", text="V = M(t) s^2 / 2 (Eq. 86)", depends_on=("x_m", "v_m", "x_s", "v_s")))
-    title = "slave control for known time-varying parameters (Eq. 84)"
+    outputs += [_V(f"theta[{k + 1}]", f"theta[{k}]", text=th_text.format(n)) for k, n in enumerate(names)]
+    outputs.append(_V("V", "V", text=v_text, depends_on=("x_m", "v_m", "x_s", "v_s")))
     return _build(
-        "teleop_known_tv_slave",
+        model_id,
         f"1-DOF teleoperator: {title}",
-        "teleop_controller_component('known_tv')",
+        f"teleop_controller_component({law!r})",
         params,
         inputs,
         outputs,
-        {"law": "known_tv", "title": title, "n_jumps": 0},
+        {"law": law, "title": title, "n_jumps": 0},
+    )
+
+
+THETA0_NAMES = ("M_s+M0", "M1", "B_s+B0", "B1", "K_s+K0", "K1")
+# θ_0 of the default slave + smooth environment (Eq. 95) and the default adaptation gains Γ_θ (Eq. 100)
+THETA0_DEFAULT = (2.5, 0.2, 25.0, 5.0, 1000.0, 300.0)
+GAMMA_THETA_DEFAULT = (1.0e3, 1.0e3, 1.0e4, 1.0e4, 1.0e7, 1.0e7)
+
+
+def _adaptive_tv(law: str) -> Component:
+    """``param_tv`` (Eqs. 95–101) and ``unparam_tv`` (Eqs. 102–108), see the module doc."""
+    inputs = _slave_inputs()
+    dep = tuple(u.name for u in inputs)
+    unparam = law == "unparam_tv"
+    params = [
+        _V("Lambda", "Lambda", 20.0, "Hz", "Lambda > 0 of v = v_m - Lambda e"),
+        _V("KD", "KD", 100.0, "N.s/m", "K_D > 0 (Eq. 104)" if unparam else "K_D > 0 (Eq. 97)"),
+        _V("omega_M", "omega_M", 2.0 * math.pi, "rad/s", "known angular frequency of M(t) in Y_0 and Z"),
+        _V("omega_B", "omega_B", math.pi, "rad/s", "known angular frequency of B(t) in Y_0"),
+        _V("omega_K", "omega_K", 3.0 * math.pi, "rad/s", "known angular frequency of K(t) in Y_0"),
+    ]
+    params += [
+        _V(f"Gamma_theta[{j + 1}]", f"Gamma_theta[{j}]", g, "", f"adaptation gain of {THETA0_NAMES[j]} (Eq. 100)")
+        for j, g in enumerate(GAMMA_THETA_DEFAULT)
+    ]
+    params.append(_V("Gamma_psi", "Gamma_psi", 1.0e3, "", "adaptation gain of psi_0 = M1 (Eq. 101)"))
+    params += [
+        _V(f"theta0_init[{j + 1}]", f"theta0_init[{j}]", 0.5 * v, "", f"initial estimate of {THETA0_NAMES[j]}")
+        for j, v in enumerate(THETA0_DEFAULT)
+    ]
+    params.append(_V("psi0_init", "psi0_init", 0.5 * THETA0_DEFAULT[1], "kg", "initial estimate of psi_0 = M1"))
+    params += [
+        _V(f"theta0_ref[{j + 1}]", f"theta0_ref[{j}]", v, "", f"true {THETA0_NAMES[j]} (monitoring: V only)")
+        for j, v in enumerate(THETA0_DEFAULT)
+    ]
+    params.append(_V("psi0_ref", "psi0_ref", THETA0_DEFAULT[1], "kg", "true psi_0 (monitoring: V only)"))
+    if unparam:
+        params += [
+            _V("M1_bound", "M1_bound", 1500.0, "", "M_1 > 0: sigma_theta = 0 while |theta_hat0| < M_1 (Eq. 107)"),
+            _V("M2_bound", "M2_bound", 1.0, "kg", "M_2 > 0: sigma_psi = 0 while |psi_hat0| < M_2 (Eq. 108)"),
+            _V("sigma_theta0", "sigma_theta0", 1.0e-6, "", "sigma_theta0 > 0 (Eq. 107)"),
+            _V("sigma_psi0", "sigma_psi0", 1.0e-3, "", "sigma_psi0 > 0 (Eq. 108)"),
+            _V("solver_step", "solver_step", 1.0e-3, "s", "largest RK4 sub-step of the adaptation ODEs"),
+        ]
+    tau_text = "tau_s = Y Y0 theta_hat0 + Z psi_hat0 - K_D s" + (
+        " - K_D s |Y|^2 - K_D s Y1^2 (Eq. 104)" if unparam else " (Eq. 97)"
+    )
+    outputs = [
+        _V("tau_s", "tau_s", unit="N", text=tau_text, depends_on=dep),
+        _V("e", "e", unit="m", text="position error e = x_s - x_m", depends_on=("x_m", "x_s")),
+        _V("s", "s", unit="m/s", text="s = v_s - v", depends_on=("x_m", "v_m", "x_s", "v_s")),
+    ]
+    outputs += [_V(f"theta_hat0[{j + 1}]", f"theta_hat0[{j}]", text=f"estimate of {THETA0_NAMES[j]}") for j in range(6)]
+    outputs.append(_V("psi_hat0", "psi_hat0", unit="kg", text="estimate of psi_0 = M1"))
+    outputs += [
+        _V(f"theta_hat[{k + 1}]", f"theta_hat[{k}]", text=f"current estimate of {n}(t) = (Y0 theta_hat0)_{k + 1}")
+        for k, n in enumerate(("M", "B", "K"))
+    ]
+    if unparam:
+        outputs += [
+            _V("sigma_theta", "sigma_theta", text="switching sigma_theta (Eq. 107)"),
+            _V("sigma_psi", "sigma_psi", text="switching sigma_psi (Eq. 108)"),
+        ]
+    outputs.append(_V("V", "V", text="Lyapunov value of Eq. (99)", depends_on=("x_m", "v_m", "x_s", "v_s")))
+    if unparam:
+        title = "adaptive slave control for unparametrizable time-varying parameters (Eqs. 104-108, Design II)"
+        model_id = "teleop_unparam_tv_slave"
+    else:
+        title = "adaptive slave control for parametrizable time-varying parameters (Eqs. 95-101, Design I)"
+        model_id = "teleop_param_tv_slave"
+    return _build(
+        model_id,
+        f"1-DOF teleoperator: {title}",
+        f"teleop_controller_component({law!r})",
+        params,
+        inputs,
+        outputs,
+        {"law": law, "title": title, "n_jumps": 0},
     )
 
 
@@ -384,6 +529,8 @@ def teleop_controller_component(law: str, jumps: int = 2) -> Component:
         return _adaptive(law, jumps)
     if law == "force_design":
         return master_force_design_component()
-    if law == "known_tv":
-        return _known_tv()
+    if law in ("known_tv", "disturbed_tv"):
+        return _known_tv(law)
+    if law in ("param_tv", "unparam_tv"):
+        return _adaptive_tv(law)
     return _four_channel()
