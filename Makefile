@@ -4,8 +4,10 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 ROBOT  ?= examples/robots/planar2.yaml
+TELEOP := generated/teleop
+COSIM  := generated/cosim
 
-.PHONY: demo test test-slow lint bench generate clean
+.PHONY: demo test test-slow lint bench generate teleop-fmus cosim clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -14,13 +16,19 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 ## demo: set up .venv and run the main job on the default robot (the paper's two-link arm):
-##       derive and check the model, print its LaTeX, generate its C code and FMUs into generated/
+##       derive and check the model, print its LaTeX, generate its C code and FMUs into generated/;
+##       then build the teleoperator FMUs and co-simulate the default teleoperation scenario
+##       (examples/systems/teleop_a_adaptive.yaml) into generated/cosim/ (report.md, CSV, npz, PNG)
 demo: $(STAMP)
 	$(BIN)/modelgen derive $(ROBOT)
 	@echo
 	$(BIN)/modelgen derive $(ROBOT) --latex
 	@echo
 	$(BIN)/modelgen generate $(ROBOT)
+	@echo
+	$(BIN)/modelgen generate-teleop --fmi 2 --out $(TELEOP)
+	@echo
+	$(BIN)/cosim report --only teleop_a_adaptive --out $(COSIM)
 
 ## test: set up .venv and run the default test suite (slow tests excluded)
 test: $(STAMP)
@@ -40,6 +48,16 @@ bench: $(STAMP)
 ## generate: C model functions and the plant FMUs (FMI 2 and 3) of ROBOT into generated/<robot>/
 generate: $(STAMP)
 	$(BIN)/modelgen generate $(ROBOT)
+
+## teleop-fmus: the 1-DOF teleoperator component FMUs (FMI 2) into generated/teleop/
+teleop-fmus: $(STAMP)
+	$(BIN)/modelgen generate-teleop --fmi 2 --out $(TELEOP)
+
+## cosim: build the teleoperator FMUs and the two-link arm's FMUs, run every scenario of
+##        examples/systems/ and write generated/cosim/report.md with results and plots
+cosim: teleop-fmus $(STAMP)
+	$(BIN)/modelgen generate examples/robots/planar2.yaml --quiet
+	$(BIN)/cosim report --systems examples/systems --out $(COSIM)
 
 clean:
 	rm -rf generated/*/ .pytest_cache .ruff_cache

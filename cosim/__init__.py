@@ -1,10 +1,28 @@
 """cosim: fixed-step co-simulation of FMUs (FMI 2.0 / 3.0) with fmpy.
 
 ``cosim.load_system(path)`` reads a compact YAML system (or an SSP ``.ssd``),
-``cosim.run(system)`` runs it and returns the recorded time series.
+``cosim.run(system)`` runs it and returns the recorded time series,
+``cosim.load_result(path)`` reads a written result back (``.csv`` or ``.npz``);
+``cosim.plot`` draws results (matplotlib, imported on use) and ``cosim.report`` runs the
+shipped scenarios into a Markdown report.
 """
 
 from .master import CosimError, Result, run
+from .results import ResultFileError, ResultTable, load_result, write_csv, write_npz
 from .system import ComponentSpec, Connection, System, SystemError_, load_system
 
-__all__ = ["ComponentSpec", "Connection", "CosimError", "Result", "System", "SystemError_", "load_system", "run"]
+__all__ = [
+    "ComponentSpec",
+    "Connection",
+    "CosimError",
+    "Result",
+    "ResultFileError",
+    "ResultTable",
+    "System",
+    "SystemError_",
+    "load_result",
+    "load_system",
+    "run",
+    "write_csv",
+    "write_npz",
+]

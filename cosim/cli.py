@@ -1,8 +1,15 @@
-"""``cosim run SYSTEM [--stop-time T] [--step H] [--out DIR]``.
+"""The ``cosim`` command line.
 
-Runs a co-simulation (compact YAML system or SSP ``.ssd``), writes
-``DIR/<system>.csv`` and ``DIR/<system>.npz`` and prints a run summary.
-Exit status 0 on success, 1 if an FMU failed, 2 for a bad system file.
+* ``cosim run SYSTEM [--stop-time T] [--step H] [--out DIR]``: runs a co-simulation (compact YAML
+  system or SSP ``.ssd``), writes ``DIR/<system>.csv`` and ``DIR/<system>.npz`` and prints a run summary;
+* ``cosim export-ssp SYSTEM.yaml OUT.ssd``;
+* ``cosim plot RESULT [--out PNG]``: a PNG of a result (``.csv`` or ``.npz`` from ``cosim run``),
+  default ``RESULT`` with the suffix ``.png``;
+* ``cosim report [--systems DIR] [--out DIR] [--only NAME ...]``: runs every scenario of DIR
+  (default ``examples/systems``) whose FMUs exist and writes results, plots and ``report.md``.
+
+Exit status 0 on success, 1 if an FMU failed (or a scenario of the report failed, or one asked for
+with ``--only`` was skipped), 2 for bad input (one line on stderr: file, field, expectation).
 """
 
 from __future__ import annotations
@@ -31,7 +38,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     ssp_p.add_argument("system", metavar="SYSTEM")
     ssp_p.add_argument("out", metavar="OUT.ssd")
+    plot_p = sub.add_parser(
+        "plot",
+        help="plot a result (.csv or .npz written by `cosim run`) as a PNG",
+        description="Plot positions, velocities, forces, tracking error, parameter estimates and V(t), "
+        "each panel only if its signals were recorded.",
+    )
+    plot_p.add_argument("result", metavar="RESULT")
+    plot_p.add_argument("--out", metavar="PNG", help="output PNG (default: RESULT with the suffix .png)")
+    plot_p.add_argument("--title", help="figure title (default: the result's file name)")
+    rep_p = sub.add_parser(
+        "report",
+        help="run every scenario whose FMUs exist; write results, plots and report.md",
+        description="Run the scenario files of a folder (skipping those whose FMUs are missing) and write "
+        "OUT/<scenario>/<system>.{csv,npz,png} and OUT/report.md.",
+    )
+    rep_p.add_argument("--systems", default="examples/systems", help="scenario folder (default examples/systems)")
+    rep_p.add_argument("--out", default="generated/cosim", help="output folder (default generated/cosim)")
+    rep_p.add_argument(
+        "--only", action="append", default=[], metavar="NAME", help="only this scenario (file stem or system name)"
+    )
+    rep_p.add_argument("--no-plot", action="store_true", help="no PNG plots")
     args = parser.parse_args(argv)
+    if args.command == "plot":
+        return _plot(args)
+    if args.command == "report":
+        return _report(args)
     from .master import CosimError, run
     from .results import write_csv, write_npz
     from .system import SystemError_, load_system
@@ -76,6 +108,52 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CosimError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 1
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .results import ResultFileError, load_result
+
+    try:
+        table = load_result(args.result)
+        out = Path(args.out) if args.out else Path(args.result).with_suffix(".png")
+        if out.suffix.lower() != ".png":
+            raise ResultFileError(out, "--out", "a .png file name", repr(out.suffix))
+        if not table.names:
+            raise ResultFileError(args.result, "<header>", "at least one recorded column")
+        from .plot import plot_result
+
+        print(plot_result(table, out, title=args.title or Path(args.result).name))
+        return 0
+    except ResultFileError as exc:
+        print(f"cosim: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
+        return 2
+
+
+def _os_error(exc: OSError, default: str | None) -> str:
+    """One line for a file that cannot be written: path, field, expectation."""
+    return f"{exc.filename or default}: --out: expected a writable path ({exc.strerror or exc})"
+
+
+def _report(args: argparse.Namespace) -> int:
+    from .report import ReportError, write_report
+
+    try:
+        path, outcomes = write_report(args.systems, args.out, args.only, progress=print, plot=not args.no_plot)
+    except ReportError as exc:
+        print(f"cosim: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
+        return 2
+    print(f"-> {path}")
+    failed = [o.stem for o in outcomes if o.status == "failed" or (args.only and o.status == "skipped")]
+    if failed:
+        print(f"cosim: error: scenario(s) not run: {', '.join(failed)} (see {path})", file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,168 @@
+"""PNG plots of co-simulation results (``cosim plot RESULT [--out PNG]``).
+
+matplotlib is a core dependency: it is the standard for PNG output from Python; only its
+non-interactive Agg renderer is used (``FigureCanvasAgg`` on a ``Figure``: no pyplot, no display,
+no global backend switch).
+
+Columns are ``component.variable``; a column goes to a panel by its variable part:
+
+=============  ====================================================================
+panel          variables
+=============  ====================================================================
+positions      x_m, x_s, x_d, x_sd, q[i], q_d[i]
+velocities     v_m, v_s, v_sd, v_md, qd[i], qd_d[i]
+forces         F_h, F_e, F_h_star, … (every ``F_*``)
+control        tau, tau_s, tau_m, tau[i], u[i]
+tracking       e, s, e[i], s[i], and computed: v_s − v_m; q[i] − q_d[i] when no e is recorded
+estimates      every ``*_hat*`` (theta_hat[k], B_hat_k[k], K_hat_k[k], psi_hat…) and theta[k]
+Lyapunov       V
+=============  ====================================================================
+
+A panel is drawn only if one of its signals exists; if no column matches any panel, a single
+panel shows every column.  The PNG carries no software/version metadata, so the same data give
+the same bytes (with the same matplotlib and fonts).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .results import atomic_write
+
+_INDEX = r"(\[\d+\])?"
+
+
+class Series(Protocol):
+    """What a plot needs: a :class:`~.master.Result` or a :class:`~.results.ResultTable`."""
+
+    time: np.ndarray
+    names: list[str]
+    units: list[str]
+    values: np.ndarray
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One line of a panel."""
+
+    label: str
+    unit: str
+    y: np.ndarray
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One axes of the figure: a title and its curves."""
+
+    key: str
+    title: str
+    curves: tuple[Curve, ...]
+
+
+# (key, title, pattern on the variable part)
+PANEL_RULES: tuple[tuple[str, str, re.Pattern[str]], ...] = (
+    ("positions", "positions", re.compile(rf"^(x_m|x_s|x_d|x_sd|q|q_d){_INDEX}$")),
+    ("velocities", "velocities", re.compile(rf"^(v_m|v_s|v_sd|v_md|qd|qd_d){_INDEX}$")),
+    ("forces", "forces", re.compile(rf"^F_\w*?{_INDEX}$")),
+    ("control", "control inputs", re.compile(rf"^(tau|tau_s|tau_m|u){_INDEX}$")),
+    ("tracking", "tracking error", re.compile(rf"^(e|s){_INDEX}$")),
+    ("estimates", "parameter estimates", re.compile(rf"^(\w*_hat\w*?|theta){_INDEX}$")),
+    ("lyapunov", "Lyapunov value V(t)", re.compile(r"^V$")),
+)
+
+
+def variable(name: str) -> str:
+    """The variable part of ``component.variable`` (the whole name if it has no dot)."""
+    return name.split(".", 1)[1] if "." in name else name
+
+
+def _first(series: Series, var: str) -> int | None:
+    for k, name in enumerate(series.names):
+        if variable(name) == var:
+            return k
+    return None
+
+
+def _derived_tracking(series: Series) -> list[Curve]:
+    """v_s − v_m, and q[i] − q_d[i] when no controller error e is recorded."""
+    curves = []
+    vs, vm = _first(series, "v_s"), _first(series, "v_m")
+    if vs is not None and vm is not None:
+        unit = series.units[vs] or series.units[vm]
+        curves.append(Curve("v_s − v_m", unit, series.values[:, vs] - series.values[:, vm]))
+    has_e = any(re.match(rf"^e{_INDEX}$", variable(n)) for n in series.names)
+    if not has_e:
+        for k, name in enumerate(series.names):
+            m = re.match(rf"^q{_INDEX}$", variable(name))
+            if m:
+                d = _first(series, f"q_d{m.group(1) or ''}")
+                if d is not None:
+                    label = f"q{m.group(1) or ''} − q_d{m.group(1) or ''}"
+                    curves.append(Curve(label, series.units[k], series.values[:, k] - series.values[:, d]))
+    return curves
+
+
+def panels(series: Series) -> list[Panel]:
+    """The panels for the columns of ``series``, in the order of :data:`PANEL_RULES`."""
+    out: list[Panel] = []
+    for key, title, pattern in PANEL_RULES:
+        curves = [
+            Curve(name, unit, series.values[:, k])
+            for k, (name, unit) in enumerate(zip(series.names, series.units))
+            if pattern.match(variable(name))
+        ]
+        if key == "tracking":
+            curves += _derived_tracking(series)
+        if curves:
+            out.append(Panel(key, title, tuple(curves)))
+    if not out and series.names:
+        out.append(
+            Panel(
+                "all",
+                "all recorded signals",
+                tuple(Curve(n, u, series.values[:, k]) for k, (n, u) in enumerate(zip(series.names, series.units))),
+            )
+        )
+    return out
+
+
+def figure(series: Series, title: str | None = None) -> Figure:
+    """A matplotlib figure (Agg) with one axes per panel, sharing the time axis."""
+    chosen = panels(series)
+    if not chosen:
+        raise ValueError("no columns to plot")
+    fig = Figure(figsize=(11.0, 0.8 + 2.3 * len(chosen)), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)  # the Agg renderer, attached to this figure only (no pyplot, no global backend)
+    axes = fig.subplots(len(chosen), 1, sharex=True, squeeze=False)[:, 0]
+    t = np.asarray(series.time, dtype=float)
+    for ax, panel in zip(axes, chosen):
+        for curve in panel.curves:
+            ax.plot(t, curve.y, linewidth=1.0, label=curve.label)
+        units = sorted({c.unit for c in panel.curves if c.unit})
+        ax.set_ylabel(", ".join(units) if units else "value")
+        ax.set_title(panel.title, fontsize=10, loc="left")
+        ax.grid(True, linewidth=0.4, alpha=0.6)
+        peaks = [float(np.nanmax(np.abs(c.y))) for c in panel.curves if np.any(np.isfinite(c.y))]
+        nonzero = [p for p in peaks if p > 0]
+        if panel.key == "estimates" and nonzero and max(nonzero) > 100 * min(nonzero):
+            ax.set_yscale("symlog", linthresh=min(nonzero))  # estimates of very different magnitudes
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0), ncols=1 + len(panel.curves) // 8)
+    axes[-1].set_xlabel("time [s]")
+    if title:
+        fig.suptitle(title, fontsize=11)
+    return fig
+
+
+def plot_result(series: Series, out: str | Path, title: str | None = None) -> Path:
+    """Write the figure of ``series`` as a PNG at ``out`` atomically (temporary file, then rename)."""
+    out = Path(out)
+    fig = figure(series, title)
+    atomic_write(out, lambda tmp: fig.savefig(tmp, format="png", metadata={"Software": None}))
+    return out
