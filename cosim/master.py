@@ -196,33 +196,171 @@ class Result:
         return self.values[:, self.names.index(name)]
 
 
-def order_components(system: System, insts: dict[str, Instance]) -> list[str]:
-    """Topological order over direct-feedthrough dependencies; raise on an algebraic loop."""
+def _feedthrough_edges(system: System, insts: dict[str, Instance]) -> dict[str, set[str]]:
+    """Component graph: src → dst for every connection whose output depends directly on an input."""
     edges: dict[str, set[str]] = {c: set() for c in system.components}
     for c in system.connections:
         if insts[c.src].feedthrough.get(c.src_var):
             edges[c.src].add(c.dst)
-    order: list[str] = []
-    state: dict[str, int] = {}
+    return edges
+
+
+def strongly_connected(edges: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components of ``edges`` (Tarjan), in topological order (sources first); the members of
+    each keep the order of ``edges``."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
     stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+    position = {n: p for p, n in enumerate(edges)}
 
     def visit(node: str) -> None:
-        if state.get(node) == 2:
-            return
-        if state.get(node) == 1:
-            loop = [*stack[stack.index(node) :], node]
-            raise CosimError("algebraic loop through direct-feedthrough outputs: " + " -> ".join(loop))
-        state[node] = 1
+        index[node] = low[node] = len(index)
         stack.append(node)
-        for nxt in sorted(edges[node]):
-            visit(nxt)
-        stack.pop()
-        state[node] = 2
-        order.append(node)
+        on_stack.add(node)
+        for nxt in sorted(edges[node], key=position.__getitem__):
+            if nxt not in index:
+                visit(nxt)
+                low[node] = min(low[node], low[nxt])
+            elif nxt in on_stack:
+                low[node] = min(low[node], index[nxt])
+        if low[node] == index[node]:
+            members = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                members.append(member)
+                if member == node:
+                    break
+            found.append(sorted(members, key=position.__getitem__))
 
-    for node in system.components:
-        visit(node)
-    return order[::-1]
+    for node in edges:
+        if node not in index:
+            visit(node)
+    return found[::-1]
+
+
+def order_components(system: System, insts: dict[str, Instance]) -> list[str]:
+    """Topological order over direct-feedthrough dependencies.  An algebraic loop is refused with the loop named,
+    unless the system iterates loops (``loop_iterations > 0``): then the members of a loop are kept together
+    (in file order) and the loop is solved at every communication point."""
+    edges = _feedthrough_edges(system, insts)
+    groups = strongly_connected(edges)
+    for group in groups:
+        if len(group) > 1 or group[0] in edges[group[0]]:
+            if system.loop_iterations:
+                continue
+            loop = _a_cycle(edges, set(group))
+            raise CosimError("algebraic loop through direct-feedthrough outputs: " + " -> ".join(loop))
+    return [n for group in groups for n in group]
+
+
+def _a_cycle(edges: dict[str, set[str]], members: set[str]) -> list[str]:
+    """One cycle inside a strongly connected set, as a closed path a -> b -> ... -> a."""
+    first = min(members, key=list(edges).index)
+    path, seen = [first], {first}
+    node = first
+    while True:
+        nxt = sorted(edges[node] & members, key=list(edges).index)
+        back = [n for n in nxt if n in seen]
+        if back:
+            return [*path[path.index(back[0]) :], back[0]]
+        node = nxt[0]
+        path.append(node)
+        seen.add(node)
+
+
+def loop_connections(system: System, insts: dict[str, Instance]) -> list:
+    """The connections that close algebraic loops: a direct-feedthrough output feeding a member of its own
+    strongly connected component."""
+    edges = _feedthrough_edges(system, insts)
+    group_of = {n: k for k, group in enumerate(strongly_connected(edges)) for n in group}
+    return [
+        c
+        for c in system.connections
+        if insts[c.src].feedthrough.get(c.src_var)
+        and group_of[c.src] == group_of[c.dst]
+        and (c.src != c.dst or c.dst in edges[c.src])
+    ]
+
+
+class LoopSolver:
+    """Solves the algebraic loops at a communication point: the loop inputs u (inputs fed by a direct-feedthrough
+    output of the same loop) satisfy u = g(u), where g sets u (with every other input as it is), reads the loop
+    components' outputs and maps them to the inputs.
+
+    ``newton``: Newton's method on r(u) = g(u) − u with a forward-difference Jacobian ∂g/∂u, reused across steps
+    (chord iterations) and refreshed when the residual does not fall tenfold per iteration — a linear loop is
+    solved in one iteration whatever its gain (the inertial couplings of Eqs. 56/60 and 57/61).  ``fixed-point``:
+    repeated sweeps u ← g(u), which converge only if the loop gain is below one.  Either way, a loop not solved to
+    ``loop_tolerance`` (max |g(u) − u|) within ``loop_iterations`` iterations stops the run.
+    """
+
+    def __init__(self, method, conns, insts, gets, sets, into, S, G, tolerance, iterations, cell):
+        self.method, self.tolerance, self.iterations, self.cell = method, tolerance, iterations, cell
+        self.members = sorted({c.dst for c in conns} | {c.src for c in conns}, key=list(insts).index)
+        for n in self.members:
+            if insts[n].spec.every != 1:
+                raise CosimError(f"{n}: a member of an algebraic loop must step every macro step (every: 1)")
+        self.sets, self.gets = [sets[n] for n in self.members], [gets[n] for n in self.members]
+        self.names = [n for n in self.members]
+        self.u_index = np.array([sets[c.dst].offset + into[c.dst].index(c) for c in conns], dtype=int)
+        self.g_index = np.array([gets[c.src].offset + gets[c.src].names.index(c.src_var) for c in conns], dtype=int)
+        self.S, self.G = np.ctypeslib.as_array(S), np.ctypeslib.as_array(G)
+        self.labels = [str(c) for c in conns]
+        self.inverse: np.ndarray | None = None  # (I − ∂g/∂u)⁻¹ of the last refresh
+        self.evaluations = 0
+
+    def g(self, u: np.ndarray) -> np.ndarray:
+        self.S[self.u_index] = u
+        for name, s, g in zip(self.names, self.sets, self.gets):
+            self.cell["who"] = name
+            s.set()
+            g.get()
+        self.evaluations += 1
+        return self.G[self.g_index].copy()
+
+    def _refresh(self, u: np.ndarray, gu: np.ndarray) -> None:
+        n = len(u)
+        jac = np.empty((n, n))
+        for j in range(n):
+            du = 1e-6 * max(1.0, abs(u[j]))
+            up = u.copy()
+            up[j] += du
+            jac[:, j] = (self.g(up) - gu) / du
+        try:
+            self.inverse = np.linalg.inv(np.eye(n) - jac)
+        except np.linalg.LinAlgError:
+            raise CosimError(
+                "algebraic loop is singular (I - dg/du not invertible): " + "; ".join(self.labels)
+            ) from None
+
+    def solve(self, t: float) -> None:
+        u = self.S[self.u_index].copy()
+        previous = np.inf
+        change = np.inf
+        for _ in range(self.iterations):
+            gu = self.g(u)
+            r = gu - u
+            change = float(np.abs(r).max(initial=0.0))
+            if change <= self.tolerance:
+                break
+            if self.method == "fixed-point":
+                u = gu
+                continue
+            if self.inverse is None or change > 0.1 * previous:
+                self._refresh(u, gu)
+            previous = change
+            u = u + self.inverse @ r
+        else:
+            raise CosimError(
+                f"algebraic loop not converged at t = {t:g}: max |g(u) - u| = {change:.3g} "
+                f"(> loop_tolerance {self.tolerance:g}) after {self.iterations} {self.method} iterations; "
+                "loop: " + "; ".join(self.labels)
+            )
+        self.S[self.u_index] = u
+        self.cell["who"] = None
 
 
 def _compile(system, order, insts, gets, sets, into, feeds, every, profile, G, S):
@@ -359,6 +497,23 @@ def run(
         every = {n: insts[n].spec.every for n in insts}
         fmu_steps = sum((steps + every[n] - 1) // every[n] for n in insts)
         exchange, advance, cell = _compile(system, order, insts, gets, sets, into, feeds, every, profile, G, S)
+        solver = None
+        if system.loop_iterations:
+            conns = loop_connections(system, insts)
+            if conns:
+                solver = LoopSolver(
+                    system.loop_solver,
+                    conns,
+                    insts,
+                    gets,
+                    sets,
+                    into,
+                    S,
+                    G,
+                    system.loop_tolerance,
+                    system.loop_iterations,
+                    cell,
+                )
         rows = np.empty((steps + 1, len(G)))
         view = np.ctypeslib.as_array(G)
         clock = _time.perf_counter
@@ -367,18 +522,9 @@ def run(
         try:
             for k in range(steps + 1):
                 exchange(k)
-                if system.loop_iterations:
-                    for _ in range(system.loop_iterations):
-                        before = view.copy()
-                        exchange(k)
-                        change = float(np.abs(view - before).max(initial=0.0))
-                        if change <= system.loop_tolerance:
-                            break
-                    else:
-                        raise CosimError(
-                            f"algebraic loop not converged at t = {k * h:g}: the outputs still changed by {change:.3g} "
-                            f"(> loop_tolerance {system.loop_tolerance:g}) after {system.loop_iterations} iterations"
-                        )
+                if solver is not None:
+                    solver.solve(k * h)
+                    exchange(k)  # the consistent loop values to every component downstream
                 rows[k] = view
                 if k == steps:
                     break

@@ -20,7 +20,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from .system import ComponentSpec, Connection, System, SystemError_
+from .system import LOOP_SOLVERS, ComponentSpec, Connection, System, SystemError_
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -87,6 +87,7 @@ def write_ssd(system: System, path: str | Path) -> Path:
             "algorithm": system.algorithm,
             "loopTolerance": repr(system.loop_tolerance),
             "loopIterations": str(system.loop_iterations),
+            "loopSolver": system.loop_solver,
             "every": " ".join(f"{c.name}:{c.every}" for c in system.components.values() if c.every != 1),
             "record": " ".join(system.record),
         },
@@ -123,6 +124,7 @@ def read_ssd(path: str | Path) -> System:
         "algorithm": "gauss-seidel",
         "loopTolerance": "1e-10",
         "loopIterations": "0",
+        "loopSolver": "newton",
         "every": "",
         "record": "",
     }
@@ -158,6 +160,8 @@ def read_ssd(path: str | Path) -> System:
         for comp in (c.src, c.dst):
             if comp not in comps:
                 raise SystemError_(source, f"Connection {c}", "declared components", comp)
+    if settings["loopSolver"] not in LOOP_SOLVERS:
+        raise SystemError_(source, "Annotation loopSolver", " or ".join(LOOP_SOLVERS), settings["loopSolver"])
     for r in settings["record"].split():
         if r.split(".", 1)[0] not in comps or "." not in r:
             raise SystemError_(source, "Annotation record", "'component.variable' of declared components", r)
@@ -176,4 +180,5 @@ def read_ssd(path: str | Path) -> System:
         int(settings["loopIterations"]),
         source,
         tuple(settings["record"].split()),
+        loop_solver=settings["loopSolver"],
     )

@@ -3,9 +3,13 @@
 The compact YAML form (``cosim run system.yaml``)::
 
     name: slotine_li_planar2
+    description: >-          # optional free text (the claim of a scenario), shown by ``cosim report``
+      Slotine-Li adaptive control of the two-link arm.
     step: 0.001              # macro step (s)
     stop_time: 5.0
     algorithm: gauss-seidel  # or jacobi
+    loop_iterations: 0       # > 0: solve algebraic loops (at most this many iterations per communication point)
+    loop_solver: newton      # or fixed-point;  loop_tolerance: 1e-10 (max |g(u) - u| of the loop inputs)
     components:
       plant:      {fmu: ../../generated/planar2/fmi2/planar2_plant.fmu, parameters: {"q0[1]": 0.2}}
       controller: {fmu: ../../generated/planar2/fmi2/planar2_slotine_li.fmu, every: 1}
@@ -15,7 +19,8 @@ The compact YAML form (``cosim run system.yaml``)::
 
 Paths are relative to the system file.  ``every: k`` steps a component every
 k macro steps (multi-rate).  ``record: [comp.var, …]`` adds outputs to the
-results besides the connected ones.
+results besides the connected ones.  Without ``description:``, ``cosim report``
+shows the comment block at the top of the file instead.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from pathlib import Path
 import yaml
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+LOOP_SOLVERS = ("newton", "fixed-point")
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 
 
@@ -77,6 +83,8 @@ class System:
     loop_iterations: int = 0  # 0: refuse algebraic loops
     source: str = "<memory>"
     record: tuple[str, ...] = ()  # extra outputs to record, besides the connected ones
+    description: str = ""  # free text (a scenario's claim), optional
+    loop_solver: str = "newton"  # or "fixed-point" (see cosim.master.LoopSolver)
 
 
 def _split(endpoint: object, source: str, where: str) -> tuple[str, str]:
@@ -105,6 +113,7 @@ def parse_system(doc: object, source: str, base: Path) -> System:
         "connections",
         "loop_tolerance",
         "loop_iterations",
+        "loop_solver",
         "description",
         "record",
     }
@@ -173,7 +182,28 @@ def parse_system(doc: object, source: str, base: Path) -> System:
     for r in record:
         if r.split(".", 1)[0] not in comps:
             raise SystemError_(source, "record", f"a declared component (one of {', '.join(comps)})", r)
-    return System(name, comps, tuple(conns), step, stop, algorithm, tol, iters, source, tuple(record))
+    description = doc.get("description", "")
+    if description is None:
+        description = ""
+    if not isinstance(description, str):
+        raise SystemError_(source, "description", "a text", repr(description))
+    solver = doc.get("loop_solver", "newton")
+    if solver not in LOOP_SOLVERS:
+        raise SystemError_(source, "loop_solver", " or ".join(LOOP_SOLVERS), repr(solver))
+    return System(
+        name,
+        comps,
+        tuple(conns),
+        step,
+        stop,
+        algorithm,
+        tol,
+        iters,
+        source,
+        tuple(record),
+        description.strip(),
+        loop_solver=solver,
+    )
 
 
 def load_system(path: str | Path) -> System:

@@ -248,18 +248,25 @@ def test_connections_join_outputs_to_inputs_and_loops_must_converge(fmus, tmp_pa
     path.write_text(yaml.safe_dump(doc))
     with pytest.raises(cosim.CosimError, match=r"b\.tau\[1\] is a output, expected an input"):
         cosim.run(cosim.load_system(path))
-    # a.tau = Kp (q_d - b.tau), b.tau = -Kp a.tau: the sweep's gain is Kp^2 = 1e4, it diverges and must not
-    # pass silently
+    # a.tau = Kp (q_d - b.tau), b.tau = -Kp a.tau: the fixed-point sweep's gain is Kp^2 = 1e4, it diverges and must
+    # not pass silently
     doc["connections"] = [["a.tau[1]", "b.q[1]"], ["b.tau[1]", "a.q[1]"]]
-    doc.update(loop_iterations=30, algorithm="jacobi")
+    doc.update(loop_iterations=30, loop_solver="fixed-point")
     doc["components"]["a"]["parameters"] = {"q_d[1]": 0.1}
     path.write_text(yaml.safe_dump(doc))
-    with pytest.raises(cosim.CosimError, match=r"algebraic loop not converged at t = 0: .* after 30 iterations"):
+    with pytest.raises(cosim.CosimError, match=r"algebraic loop not converged at t = 0: .* after 30 fixed-point"):
         cosim.run(cosim.load_system(path))
-    # with small gains it is a contraction (gain 0.25) and converges to the fixed point a.tau = 0.05 / 0.75
+    # Newton solves the same linear loop whatever its gain: a.tau = Kp q_d / (1 - Kp^2), b.tau = -Kp a.tau
+    for algorithm in ("gauss-seidel", "jacobi"):
+        doc.update(loop_solver="newton", algorithm=algorithm, loop_iterations=5)
+        path.write_text(yaml.safe_dump(doc))
+        r = cosim.run(cosim.load_system(path))
+        np.testing.assert_allclose(r["a.tau[1]"], 100 * 0.1 / (1 - 100**2), rtol=0, atol=1e-10)  # loop_tolerance
+        np.testing.assert_allclose(r["b.tau[1]"], -100 * r["a.tau[1]"], rtol=1e-8)
+    # with small gains the fixed-point sweep is a contraction (gain 0.25): a.tau = 0.05 / 0.75
     for comp in ("a", "b"):
         doc["components"][comp]["parameters"] = {"Kp[1]": 0.5, "Kd[1]": 0.0, **({"q_d[1]": 0.1} if comp == "a" else {})}
-    doc["loop_iterations"] = 100
+    doc.update(loop_iterations=100, loop_solver="fixed-point")
     path.write_text(yaml.safe_dump(doc))
     r = cosim.run(cosim.load_system(path))
     np.testing.assert_allclose(r["a.tau[1]"], 0.05 / 0.75, rtol=1e-8)

@@ -313,8 +313,8 @@ def test_wave_variables_stable_passive_with_closed_form_drift(fmus, tmp_path):
 
 
 def test_wave_at_zero_delay_is_the_direct_connection(fmus, tmp_path):
-    """T = 0 with the PD law on v_sd (the algebraic loop F_s <-> v_sd iterated by the master; at T = 0,
-    v_sd = v_m does not depend on F_s, so the iteration ends after a few sweeps) = the channel removed."""
+    """T = 0 with the PD law on v_sd (the algebraic loop F_s <-> v_sd solved by the master's Newton iteration)
+    = the channel removed."""
     doc, fr = _doc(WAVE), _doc(FORCE_REFLECTION)
     # the shipped file reads the received wave u_s (a local) to solve its loop: valid only for T >= the step,
     # which its strict channel variant enforces
@@ -333,7 +333,6 @@ def test_wave_at_zero_delay_is_the_direct_connection(fmus, tmp_path):
         wave,
         {"channel": {"delay": 0.0}, "slave_ctrl": pd},
         stop_time=3.0,
-        algorithm="jacobi",
         loop_iterations=20,
         loop_tolerance=1e-13,
     )
