@@ -22,12 +22,14 @@ batched call per FMU and direction.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import shutil
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import fmpy
+import fmpy.fmi1 as fmi1
 import fmpy.fmi2 as fmi2
 import numpy as np
 from fmpy.fmi1 import FMICallException
@@ -55,6 +57,7 @@ class Instance:
     log: list[str] = field(default_factory=list)
     unzip_dir: str = ""
     callbacks: object = None  # the FMI 2 callback struct (kept alive while the FMU lives)
+    log_key: int = 0  # its key in _FMI2_LOGS
 
     def vr(self, name: str) -> int:
         """Value reference of a variable, with a readable error."""
@@ -125,6 +128,24 @@ def _step_call(inst: Instance, h: float) -> tuple[object, tuple]:
     return fmu.dll["fmi2DoStep"], (handle, (ctypes.c_double(h), ctypes.c_int(1)))
 
 
+def _fmi2_dispatch(env: object, name: bytes, status: int, category: bytes, message: bytes) -> None:
+    """The one Python logger behind fmpy's C logger proxy.  The proxy keeps the Python function in a single
+    global slot, shared by every FMI 2 instance of the process (fmpy's default callbacks included), so a
+    per-instance function there would be called after it is freed.  This module-level function (never freed)
+    routes a message to the log of the instance whose ``componentEnvironment`` key it carries, and prints any
+    other message as fmpy's own default logger does."""
+    record = _FMI2_LOGS.get(env or 0)
+    if record is not None:
+        record(status, message)
+    else:
+        fmi1.printLogMessage(env, name, status, category, message)
+
+
+_FMI2_DISPATCH = fmi2CallbackLoggerTYPE(_fmi2_dispatch)
+_FMI2_LOGS: dict[int, Callable[[int, object], None]] = {}
+_FMI2_KEYS = itertools.count(1)
+
+
 def _instantiate(spec: ComponentSpec, start: float) -> Instance:
     md = read_model_description(str(spec.fmu))
     unzip = fmpy.extract(str(spec.fmu))
@@ -154,14 +175,17 @@ def _instantiate(spec: ComponentSpec, start: float) -> Instance:
             fmu.enterInitializationMode(startTime=start)
         else:
             # the FMI 2 logger is variadic: fmpy's C proxy formats the message, then calls the Python function
+            # (its one global slot then holds _fmi2_dispatch for good: see there)
+            key = next(_FMI2_KEYS)
+            _FMI2_LOGS[key] = record
             callbacks = fmi2CallbackFunctions()
-            callbacks.logger = fmi2CallbackLoggerTYPE(
-                lambda _env, _name, status, _category, message: record(status, message)
-            )
+            callbacks.logger = _FMI2_DISPATCH
             callbacks.allocateMemory = fmi2.defaultCallbacks.allocateMemory
             callbacks.freeMemory = fmi2.defaultCallbacks.freeMemory
+            callbacks.componentEnvironment = key
             addLoggerProxy(ctypes.byref(callbacks))
             inst.callbacks = callbacks  # alive as long as the instance
+            inst.log_key = key
             fmu.instantiate(callbacks=callbacks)
             fmu.setupExperiment(startTime=start)
             fmu.enterInitializationMode()
@@ -173,6 +197,12 @@ def _instantiate(spec: ComponentSpec, start: float) -> Instance:
         fmu.exitInitializationMode()
     except FMICallException as exc:
         detail = "; ".join(log[-5:])
+        try:
+            fmu.freeInstance()
+        except Exception:  # the FMU already failed: its error is the one to report
+            pass
+        _FMI2_LOGS.pop(inst.log_key, None)
+        shutil.rmtree(unzip, ignore_errors=True)
         raise CosimError(
             f"{spec.name} ({spec.fmu.name}): initialisation failed: {exc}" + (f" (log: {detail})" if detail else "")
         ) from None
@@ -544,4 +574,5 @@ def run(
                 inst.fmu.freeInstance()
             except Exception:
                 pass
+            _FMI2_LOGS.pop(inst.log_key, None)
             shutil.rmtree(inst.unzip_dir, ignore_errors=True)

@@ -270,3 +270,35 @@ def test_connections_join_outputs_to_inputs_and_loops_must_converge(fmus, tmp_pa
     path.write_text(yaml.safe_dump(doc))
     r = cosim.run(cosim.load_system(path))
     np.testing.assert_allclose(r["a.tau[1]"], 0.05 / 0.75, rtol=1e-8)
+
+
+def test_fmpy_default_logging_still_works_after_a_run(fmus, tmp_path):
+    """fmpy's C logger proxy keeps the Python logger in one global slot shared by all FMI 2 instances; a run must
+    leave a logger there that outlives it (regression: a freed per-run callback crashed the next FMU that logged).
+    In a fresh process: run a system, collect garbage, then let an FMU on fmpy's default callbacks log an error."""
+    system = loop_system(fmus, tmp_path, stop_time=0.01)
+    script = f"""
+import gc
+import fmpy
+from fmpy.fmi2 import FMU2Slave
+import cosim
+cosim.run(cosim.load_system({str(tmp_path / "system.yaml")!r}))
+gc.collect()
+path = {str(fmus["plant"])!r}
+md = fmpy.read_model_description(path)
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=fmpy.extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName="plant")
+fmu.instantiate()
+fmu.setupExperiment(startTime=0.0)
+fmu.enterInitializationMode()
+fmu.exitInitializationMode()
+vr = next(v.valueReference for v in md.modelVariables if v.name == "tau[1]")
+try:
+    fmu.setReal([vr], [float("nan")])
+except Exception as exc:
+    print("refused:", exc)
+"""
+    assert system.stop_time == 0.01
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "[ERROR]" in out.stdout and "refused:" in out.stdout, out.stdout
