@@ -40,7 +40,10 @@ def write_ssd(system: System, path: str | Path) -> Path:
     import os
 
     path = Path(path)
-    root = ET.Element(_q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": system.name})
+    head = {"version": "1.0", "name": system.name}
+    if system.description:
+        head["description"] = system.description  # ssc:ABaseElement: a human-readable description
+    root = ET.Element(_q(SSD, "SystemStructureDescription"), head)
     sys_el = ET.SubElement(root, _q(SSD, "System"), {"name": system.name})
     elements = ET.SubElement(sys_el, _q(SSD, "Elements"))
     for comp in system.components.values():
@@ -181,4 +184,5 @@ def read_ssd(path: str | Path) -> System:
         source,
         tuple(settings["record"].split()),
         loop_solver=settings["loopSolver"],
+        description=root.get("description", ""),
     )

@@ -132,7 +132,7 @@ def teleop_components() -> list:
     )
 
     comps = [human_operator_component(p) for p in PROFILES]
-    comps += [master_component(), slave_component()]
+    comps += [master_component(), slave_component(), master_component(True), slave_component(True)]
     comps += [environment_component(kind) for kind in ENVIRONMENTS]
     comps.append(environment_component("constant", contact=True))
     for wave in (False, True):

@@ -1,11 +1,12 @@
 """Scenario (a): 1-DOF teleoperation, no delay, unknown constant environment, adaptive slave (Eq. 70)
 and force design (Eq. 72) — the claim (asymptotic weak transparency, Definition 3).
 
-The accelerations couple master, slave controller and environment (a_m → τ_s → a_s → F_e → a_m); in the
-co-simulation that loop is broken by the slave FMU's one-step-held a_s, with per-step gain
-(M_e/M_h)(θ̂_1/M_s).  With the environment mass of the shipped system (0.05 kg, gain 0.1) the
-co-simulation converges to the monolithic solution; with 0.5 kg (gain 1.04) it does not (measured:
-2 % in v_s at 0.2 s, not shrinking with the step), which the last test records."""
+The accelerations couple master, slave controller, slave and environment (a_m → τ_s → a_s → F_e → a_m).
+The shipped system uses ``teleop_slave_ft`` (acceleration with direct feedthrough) and lets the master solve
+that algebraic loop (Newton) at every communication point: the co-simulation converges to the monolithic
+solution at first order with the FMUs' default environment mass 0.5 kg.  With ``teleop_slave`` (a_s held one
+step) the loop is explicit with per-step gain (M_e/M_h)(θ̂_1/M_s) = 1.04 at 0.5 kg and does not converge
+(measured: 2 % in v_s at 0.2 s, not shrinking with the step), which the last test records."""
 
 from __future__ import annotations
 
@@ -38,6 +39,7 @@ def system_file(tmp_path_factory):
         "teleop_master_force_design": master_force_design_component(),
         "teleop_adaptive_slave": teleop_controller_component("adaptive"),
         "teleop_slave": slave_component(),
+        "teleop_slave_ft": slave_component(feedthrough=True),
         "teleop_environment_constant": environment_component("constant"),
     }
     for name, comp in comps.items():
@@ -58,12 +60,12 @@ def test_asymptotic_weak_transparency(system_file):
     dF = np.abs(r["operator.F_h"] - r["environment.F_e"])
     dv = np.abs(r["slave.v_s"] - r["master.v_m"])
     V = r["controller.V"]
-    assert dF.max() < 1e-10  # measured 3.6e-14
+    assert dF.max() < 1e-10  # measured 5.6e-17
     vmax = np.abs(r["master.v_m"]).max()
-    # measured: max |v_s − v_m| 2.5e-3 on [0, 0.5) s, 2.2e-4 on [8, 10] s (1.5 % of max |v_m|)
+    # measured: max |v_s − v_m| 2.6e-3 on [0, 0.5) s, 2.2e-4 on [8, 10] s (1.2 % of max |v_m|)
     assert dv[t >= 8.0].max() < 0.15 * dv[t < 0.5].max()
     assert dv[t >= 8.0].max() < 0.03 * vmax
-    # V of Eq. 70's Lyapunov function decreases (measured 0.021 → 0.0067)
+    # V of Eq. 70's Lyapunov function decreases (measured 0.021 → 0.0065)
     windows = [V[(t >= a) & (t < a + 1.0)].max() for a in np.arange(0.0, 10.0, 1.0)]
     assert all(b <= a * (1 + 1e-9) for a, b in itertools.pairwise(windows)), windows
     assert V[-1] < 0.5 * V[0]
@@ -112,12 +114,16 @@ def monolithic(doc: dict, T: float, Me: float | None = None) -> np.ndarray:
     return sol.y[:4, -1]
 
 
-def _cosim_final(doc: dict, tmp_path: Path, h: float, T: float, Me: float | None = None) -> np.ndarray:
+def _cosim_final(doc: dict, tmp_path: Path, h: float, T: float, Me: float | None = None, explicit=False):
     d = yaml.safe_load(yaml.safe_dump(doc))
     d.update(step=h, stop_time=T)
     if Me is not None:
         d["components"]["environment"]["parameters"] = {"M0": Me}
-    p = tmp_path / f"a_{h}_{Me}.yaml"
+    if explicit:  # the slave without feedthrough: the acceleration loop is broken by a one-step lag
+        slave = d["components"]["slave"]
+        slave["fmu"] = str(Path(slave["fmu"]).with_name("teleop_slave.fmu"))
+        d["loop_iterations"] = 0
+    p = tmp_path / f"a_{h}_{Me}_{explicit}.yaml"
     p.write_text(yaml.safe_dump(d))
     r = cosim.run(cosim.load_system(p))
     return np.array([r["master.x_m"][-1], r["master.v_m"][-1], r["slave.x_s"][-1], r["slave.v_s"][-1]])
@@ -137,11 +143,30 @@ def test_cosimulation_converges_to_the_monolithic_reference(system_file, tmp_pat
 
 
 def test_heavy_environment_breaks_the_explicit_acceleration_coupling(system_file, tmp_path):
-    """Documented limitation: with M_e = 0.5 kg the lagged loop gain exceeds 1 and refining the step does not help."""
+    """Why the loop is solved: with M_e = 0.5 kg the lagged loop gain exceeds 1 and refining the step does not help;
+    with a light environment (0.05 kg, gain 0.1) the explicit coupling converges as well."""
     _path, doc = system_file
     T = 0.2
     ref = monolithic(doc, T, Me=0.5)
     errors = [
-        float(np.abs(_cosim_final(doc, tmp_path, h, T, Me=0.5) - ref).max() / np.abs(ref).max()) for h in (5e-4, 2.5e-4)
+        float(np.abs(_cosim_final(doc, tmp_path, h, T, Me=0.5, explicit=True) - ref).max() / np.abs(ref).max())
+        for h in (5e-4, 2.5e-4)
     ]
     assert min(errors) > 5e-3 and errors[1] > 0.5 * errors[0], errors
+    ref = monolithic(doc, T, Me=0.05)
+    errors = [
+        float(np.abs(_cosim_final(doc, tmp_path, h, T, Me=0.05, explicit=True) - ref).max() / np.abs(ref).max())
+        for h in (5e-4, 2.5e-4)
+    ]
+    assert errors[1] < 1e-3 and 0.35 < errors[1] / errors[0] < 0.65, errors
+
+
+def test_heavier_environments_converge_with_the_solved_loop(system_file, tmp_path):
+    """The solved loop works whatever the mass ratio (explicit coupling: gain 10 at 5 kg)."""
+    _path, doc = system_file
+    T = 0.2
+    ref = monolithic(doc, T, Me=5.0)
+    errors = [
+        float(np.abs(_cosim_final(doc, tmp_path, h, T, Me=5.0) - ref).max() / np.abs(ref).max()) for h in (5e-4, 2.5e-4)
+    ]
+    assert errors[1] < 2e-3 and 0.35 < errors[1] / errors[0] < 0.65, errors

@@ -60,22 +60,17 @@ def test_shipped_ssd_is_valid_ssp_and_equals_its_yaml(yaml_path, tmp_path):
     y, s = _mirror(tmp_path, yaml_path)
     a, b = cosim.load_system(y), cosim.load_system(s)
     assert a.name == b.name
-    assert (a.step, a.stop_time, a.algorithm, a.loop_tolerance, a.loop_iterations) == (
-        b.step,
-        b.stop_time,
-        b.algorithm,
-        b.loop_tolerance,
-        b.loop_iterations,
-    )
+    settings = ("step", "stop_time", "algorithm", "loop_tolerance", "loop_iterations", "loop_solver", "description")
+    assert [getattr(a, k) for k in settings] == [getattr(b, k) for k in settings]
     assert a.components == b.components
     assert a.connections == b.connections
     assert a.record == b.record
 
 
 def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch):
-    """FMPy reads the shipped scenario (a) ``.ssd`` (packed as SystemStructure.ssd, byte for byte) and runs it with
-    its own master, a Jacobi scheme that starts the connectors at 0; at t = 0 every output of this system is 0, so
-    it must agree with our Jacobi run to rounding."""
+    """FMPy reads the shipped scenario (b) ``.ssd`` (packed as SystemStructure.ssd, byte for byte) and runs it with
+    its own master, a Jacobi scheme that starts the connectors at 0 (and solves no algebraic loops: scenario (b)
+    has none); at t = 0 every output of this system is 0, so it must agree with our Jacobi run to rounding."""
     import fmpy.ssp.simulation as fs
 
     from modelgen.fmu.build import build_fmu
@@ -91,15 +86,15 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch)
     for name, comp in {
         "teleop_operator_sine": human_operator_component("sine"),
         "teleop_master_force_design": master_force_design_component(),
-        "teleop_adaptive_slave": teleop_controller_component("adaptive"),
+        "teleop_jumping_slave": teleop_controller_component("jumping"),
         "teleop_slave": slave_component(),
-        "teleop_environment_constant": environment_component("constant"),
+        "teleop_environment_jumping": environment_component("jumping"),
     }.items():
         build_fmu(comp, 2, fmus / f"{name}.fmu")
-    shipped = SYSTEMS / "teleop_a_adaptive.ssd"
+    shipped = SYSTEMS / "teleop_b_jumping.ssd"
     ssd = systems / shipped.name
     shutil.copy(shipped, ssd)
-    ssp = tmp_path / "teleop_a_adaptive.ssp"
+    ssp = tmp_path / "teleop_b_jumping.ssp"
     with zipfile.ZipFile(ssp, "w") as zf:
         zf.write(ssd, "SystemStructure.ssd")
     real_extract = fs.extract
@@ -128,7 +123,8 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch)
         for binding in comp.parameterBindings:
             for pset in binding.parameterValues:
                 values += [Parameter(name=f"{comp.name}.{p.name}", type="Real", value=p.value) for p in pset.parameters]
-    assert {p.name for p in values} == {"operator.amplitude", "operator.frequency", "environment.M0"}
+    assert {"operator.amplitude", "controller.t_k[2]", "environment.K_k[3]"} <= {p.name for p in values}
+    assert len(values) == sum(len(c.parameters) for c in cosim.load_system(ssd).components.values())
     h, stop = 1e-3, 0.5
     theirs = fs.simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=ParameterSet(parameters=values))
     system = cosim.load_system(ssd)

@@ -47,6 +47,8 @@ def _components():
     comps = {f"operator_{p}": human_operator_component(p) for p in PROFILES}
     comps["master"] = master_component()
     comps["slave"] = slave_component()
+    comps["master_ft"] = master_component(feedthrough=True)
+    comps["slave_ft"] = slave_component(feedthrough=True)
     for kind, contact in ENV_IDS:
         comps[f"environment_{kind}" + ("_contact" if contact else "")] = environment_component(kind, contact=contact)
     return comps
@@ -143,6 +145,8 @@ def test_model_structure_declares_the_feedthrough(fmus, version):
         assert outputs(f"operator_{p}") == {"F_h": ["a_m", "v_m", "x_m"], "F_h_star": []}
     assert outputs("master") == {"x_m": [], "v_m": [], "a_m": []}
     assert outputs("slave") == {"x_s": [], "v_s": [], "a_s": []}
+    assert outputs("master_ft") == {"x_m": [], "v_m": [], "a_m": ["F_h", "tau_m"]}
+    assert outputs("slave_ft") == {"x_s": [], "v_s": [], "a_s": ["F_e", "tau_s"]}
     for kind, contact in ENV_IDS:
         out = outputs(f"environment_{kind}" + ("_contact" if contact else ""))
         assert out.pop("F_e") == ["a_s", "v_s", "x_s"]
@@ -485,3 +489,72 @@ def test_closed_loop_is_unstable_for_a_heavier_operator(fmus):
     assert np.abs(closed_loop(fmus, 3, 1e-3, operator={"M_h": 1.01})).max() > 1.0  # grows
     with pytest.raises(FMICallException):  # the master rejects the non-finite state it runs into
         closed_loop(fmus, 3, 1e-3, operator={"M_h": 1.5})
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("side", ["master", "slave"])
+def test_feedthrough_body_acceleration_follows_the_inputs(fmus, side, version):
+    """teleop_*_ft: a = (tau ± F − B v − K x)/M of the current state under the inputs just set, also between
+    steps; the state itself is that of the plain body (same RK4)."""
+    s, ext, sign = ("m", "F_h", 1.0) if side == "master" else ("s", "F_e", -1.0)
+    p = {f"M_{s}": 2.0, f"B_{s}": 1.0, f"K_{s}": 10.0, "x0": 0.2, "v0": 0.5}
+    ft, plain = Sim(fmus[f"{side}_ft", version], p), Sim(fmus[side, version], p)
+    for sim in (ft, plain):
+        sim.set({f"tau_{s}": 1.0, ext: 3.0})
+        sim.start()
+        sim.step(1e-3)
+    x, v, a = ft.get(f"x_{s}", f"v_{s}", f"a_{s}")
+    assert np.array_equal(plain.get(f"x_{s}", f"v_{s}", f"a_{s}"), [x, v, a])  # same state, same input so far
+    ft.set({ext: -7.0})
+    assert ft.get(f"a_{s}")[0] == pytest.approx((1.0 + sign * -7.0 - 1.0 * v - 10.0 * x) / 2.0, rel=1e-14)
+    ft.close()
+    plain.close()
+
+
+def test_solved_inertial_loop_converges_for_a_heavy_operator(fmus, tmp_path):
+    """Operator (M_h = 3 M_m) on teleop_master_ft with the loop a_m -> F_h -> a_m solved by the co-simulation
+    master (Newton): stable and first order to the combined ODE, where the explicit coupling diverges
+    (test_closed_loop_is_unstable_for_a_heavier_operator)."""
+    import yaml
+
+    import cosim
+
+    heavy = {**LOOP_OP, "M_h": 3.0}
+    errors = []
+    for h in (2e-3, 1e-3):
+        doc = {
+            "name": "heavy",
+            "step": h,
+            "stop_time": T_LOOP,
+            "loop_iterations": 10,
+            "components": {
+                "master": {"fmu": str(fmus["master_ft", 2].path), "parameters": LOOP},
+                "operator": {"fmu": str(fmus["operator_sine", 2].path), "parameters": heavy},
+            },
+            "connections": [
+                ["master.x_m", "operator.x_m"],
+                ["master.v_m", "operator.v_m"],
+                ["master.a_m", "operator.a_m"],
+                ["operator.F_h", "master.F_h"],
+            ],
+        }
+        path = tmp_path / f"heavy_{h}.yaml"
+        path.write_text(yaml.safe_dump(doc))
+        r = cosim.run(cosim.load_system(path))
+        M, B, K = LOOP["M_m"] + heavy["M_h"], LOOP["B_m"] + heavy["B_h"], LOOP["K_m"] + heavy["K_h"]
+        A, f = heavy["amplitude"], heavy["frequency"]
+        sol = scipy.integrate.solve_ivp(
+            lambda t, y: [y[1], (A * math.sin(2 * math.pi * f * t) - B * y[1] - K * y[0]) / M],
+            (0.0, T_LOOP),
+            [LOOP["x0"], LOOP["v0"]],
+            method="DOP853",
+            t_eval=r.time,
+            rtol=1e-12,
+            atol=1e-14,
+        )
+        errors.append(np.abs(r["master.x_m"] - sol.y[0]).max())
+        # at every communication point the hand and the master share the acceleration: F_h is consistent
+        Fh = A * np.sin(2 * np.pi * f * r.time) - (heavy["M_h"] * r["master.a_m"] + heavy["B_h"] * r["master.v_m"])
+        Fh -= heavy["K_h"] * r["master.x_m"]
+        np.testing.assert_allclose(r["operator.F_h"], Fh, atol=1e-9)
+    assert errors[1] < 1e-3 and 1.8 < errors[0] / errors[1] < 2.2, errors

@@ -1,22 +1,24 @@
-# Scenario (a): 1-DOF teleoperation without delay, unknown constant environment,
-# adaptive slave (Eq. 70) and the force design (Eq. 72) on the master.
-# Claim (Theorem-3 style asymptotic weak transparency, Definition 3): F_h = F_e,
-# and v_s - v_m -> 0 as the adaptation converges.
-# Build the FMUs first: `modelgen generate-teleop --fmi 2` (writes generated/teleop/fmi2/ ... with --fmi 2:
-# generated/teleop/*.fmu).
+# Scenario (a): 1-DOF teleoperation without delay, unknown constant environment (M_e = 0.5 kg, B_e = 20 N.s/m,
+# K_e = 1000 N/m, the FMU defaults), adaptive slave (Eq. 70) and the force design (Eq. 72) on the master.
+# Claim (Theorem-3 style asymptotic weak transparency, Definition 3): F_h = F_e, and v_s - v_m -> 0 as the
+# adaptation converges.
+# The accelerations couple master, slave controller, slave and environment (a_m -> tau_s -> a_s -> F_e -> a_m):
+# teleop_slave_ft outputs the acceleration of the current state under the current inputs (direct feedthrough)
+# and the master solves that algebraic loop at every communication point (Newton, loop_iterations); the
+# explicit coupling of teleop_slave (a_s held one step) is unstable with this environment mass (loop gain
+# (M_e/M_h)(theta_hat_1/M_s) = 1.04, tests/test_scenario_a.py).
+# Build the FMUs first: `make teleop-fmus` (= `modelgen generate-teleop --fmi 2` -> generated/teleop/*.fmu).
 name: teleop_a_adaptive
 step: 0.001
 stop_time: 10.0
+loop_iterations: 10
 components:
   operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
                  parameters: {amplitude: 5.0, frequency: 0.5}}
   master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
   controller:   {fmu: ../../generated/teleop/teleop_adaptive_slave.fmu}
-  slave:        {fmu: ../../generated/teleop/teleop_slave.fmu}
-  # M0 = 0.05 kg: the accelerations couple master, slave controller and environment through the
-  # slave FMU's one-step-held a_s; that explicit loop has the per-step gain (M_e/M_h)(theta_hat_1/M_s)
-  # and must stay below 1 (the default M0 = 0.5 kg gives 1.04 and a spurious oscillation in the first 20 ms).
-  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu, parameters: {M0: 0.05}}
+  slave:        {fmu: ../../generated/teleop/teleop_slave_ft.fmu}
+  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu}
 connections:
   - ["operator.F_h_star", "master.F_h_star"]
   - ["environment.F_e", "master.F_e"]

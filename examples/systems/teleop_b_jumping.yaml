@@ -1,9 +1,9 @@
-# Scenario (a): 1-DOF teleoperation without delay, unknown constant environment,
-# adaptive slave (Eq. 70) and the force design (Eq. 72) on the master.
-# Claim (Theorem-3 style asymptotic weak transparency, Definition 3): F_h = F_e,
-# and v_s - v_m -> 0 as the adaptation converges.
-# Build the FMUs first: `modelgen generate-teleop --fmi 2` (writes generated/teleop/fmi2/ ... with --fmi 2:
-# generated/teleop/*.fmu).
+# Scenario (b): 1-DOF teleoperation without delay, jumping environment (Eqs. 73-75: B_e, K_e switch at 3 s and
+# 6 s between the materials B = 10/40/20 N.s/m, K = 500/2000/1000 N/m), per-interval adaptive slave (Eqs. 76-81,
+# known switching times) and the force design (Eq. 72) on the master.
+# Claim (Theorem 3): F_h = F_e, the controller's active interval is the environment's, and the tracking error
+# falls again after each jump.
+# Build the FMUs first: `make teleop-fmus` (= `modelgen generate-teleop --fmi 2` -> generated/teleop/*.fmu).
 name: teleop_b_jumping
 step: 0.001
 stop_time: 9.0

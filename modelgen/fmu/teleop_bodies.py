@@ -45,6 +45,14 @@ Four robot-independent components, each its own co-simulation FMU (FMI 2.0 and 3
     is zero otherwise; output ``in_contact`` (1 or 0).  The environment is passive: M_e, B_e, K_e ≥ 0 at all
     times (checked at initialization, e.g. M0 ≥ |M1|).
 
+``teleop_master_ft`` / ``teleop_slave_ft`` (``feedthrough=True``)
+    The same bodies with the acceleration output of the *current* state under the *current* inputs, declared
+    as depending directly on ``tau`` and the external force.  The inertial couplings operator ↔ master (a_m →
+    F_h → a_m) and slave ↔ environment (a_s → F_e → a_s) then are algebraic loops in the ModelStructure,
+    which the co-simulation master solves at every communication point (``loop_iterations`` with the Newton
+    solver: the loop is linear, one iteration, whatever the mass ratio), instead of the explicit coupling
+    described next.
+
 Co-simulation note (the loops through the accelerations).  With the master (slave) free of feedthrough, a
 Gauss–Seidel loop master → operator computes F_h(t_k) from a_m(t_k), which was computed with F_h(t_{k−1}):
 the inertial coupling is explicit, a fixed-point iteration per step with factor −M_h/M_m.  The coupled
@@ -219,8 +227,10 @@ def human_operator_component(profile: str = "step", table_points: int = 0) -> Co
 # master and slave (Eqs. 56, 57)
 
 
-def _body(side: str) -> Component:
+def _body(side: str, feedthrough: bool = False) -> Component:
     m = side == "master"
+    if not isinstance(feedthrough, bool):
+        raise ValueError(f"feedthrough must be True or False, got {feedthrough!r}")
     s = "m" if m else "s"
     tau, ext = f"tau_{s}", "F_h" if m else "F_e"
     params = [
@@ -247,7 +257,12 @@ def _body(side: str) -> Component:
             f"a_{s}",
             "acc",
             unit="m/s2",
-            text=f"{side} acceleration of the end state with the input held over the last step",
+            text=(
+                f"{side} acceleration of the current state under the current inputs (direct feedthrough)"
+                if feedthrough
+                else f"{side} acceleration of the end state with the input held over the last step"
+            ),
+            depends_on=(tau, ext) if feedthrough else (),
         ),
     ]
     equation = (
@@ -255,26 +270,37 @@ def _body(side: str) -> Component:
         if m
         else "M_s x_s'' + B_s x_s' + K_s x_s = tau_s - F_e   (Eq. 57)"
     )
+    suffix = "_ft" if feedthrough else ""
     return _component(
-        f"teleop_{side}",
-        f"{side.capitalize()} robot of the 1-DOF teleoperator: {equation}",
-        f"{side}_component()",
+        f"teleop_{side}{suffix}",
+        f"{side.capitalize()} robot of the 1-DOF teleoperator: {equation}"
+        + (" (acceleration output with direct feedthrough)" if feedthrough else ""),
+        f"{side}_component(feedthrough={feedthrough})",
         params,
         inputs,
         outputs,
-        {"body": side, "equation": equation, "sign": "+" if m else "-", "tau": tau, "ext": ext},
+        {
+            "body": side,
+            "equation": equation,
+            "sign": "+" if m else "-",
+            "tau": tau,
+            "ext": ext,
+            "feedthrough": feedthrough,
+        },
         locals_=[_Var("x", "x[1]")],
     )
 
 
-def master_component() -> Component:
-    """The master FMU ``teleop_master`` (Eq. 56): inputs ``tau_m``, ``F_h``; outputs ``x_m``, ``v_m``, ``a_m``."""
-    return _body("master")
+def master_component(feedthrough: bool = False) -> Component:
+    """The master FMU ``teleop_master`` (Eq. 56): inputs ``tau_m``, ``F_h``; outputs ``x_m``, ``v_m``, ``a_m``.
+    ``feedthrough=True``: ``teleop_master_ft``, whose a_m follows the inputs (module doc)."""
+    return _body("master", feedthrough)
 
 
-def slave_component() -> Component:
-    """The slave FMU ``teleop_slave`` (Eq. 57): inputs ``tau_s``, ``F_e``; outputs ``x_s``, ``v_s``, ``a_s``."""
-    return _body("slave")
+def slave_component(feedthrough: bool = False) -> Component:
+    """The slave FMU ``teleop_slave`` (Eq. 57): inputs ``tau_s``, ``F_e``; outputs ``x_s``, ``v_s``, ``a_s``.
+    ``feedthrough=True``: ``teleop_slave_ft``, whose a_s follows the inputs (module doc)."""
+    return _body("slave", feedthrough)
 
 
 # ---------------------------------------------------------------------------------------------------------------
