@@ -140,7 +140,17 @@ def teleop_components() -> list:
             comps.append(channel_component(wave=wave, delay_min_positive=strict))
     from .fmu.teleop_controllers import teleop_controller_component
 
-    laws = ("adaptive", "jumping", "known_tv", "disturbed_tv", "param_tv", "unparam_tv", "four_channel", "force_design")
+    laws = (
+        "adaptive",
+        "jumping",
+        "known_tv",
+        "disturbed_tv",
+        "param_tv",
+        "unparam_tv",
+        "four_channel",
+        "force_design",
+        "wave_slave_pd",
+    )
     for law in laws:
         comps.append(teleop_controller_component(law))
     return comps

@@ -15,6 +15,8 @@ Conventions
   For the time-varying laws (Eqs. 97–108) the rates vary inside the step through Y_0(t), Z(t) (and σ of the
   estimate): σ = 0 (Eqs. 100–101) is still integrated exactly (:func:`param_tv_step`), the σ-modification
   (105–108) by RK4 sub-steps with the time advancing (:func:`unparam_tv_step`).
+- Slave PD behind a wave-variable channel (:func:`wave_slave_pd_outputs`, :func:`wave_slave_pd_step`): the decoder
+  and the PD law solved together; u_s and v_s are held over the step, x_c is integrated exactly (exponential).
 """
 
 from __future__ import annotations
@@ -412,3 +414,31 @@ def hybrid_matrix(s: complex, Zm: complex, Zs: complex, Cm: complex, Cs: complex
         rhs = np.array([C4 * v_s + C2 * F_e, (Zs + Cs) * v_s + F_e], dtype=complex)
         H[:, col] = np.linalg.solve(A, rhs)
     return H
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# slave PD behind a wave-variable channel (Niemeyer–Slotine)
+
+
+def wave_slave_pd_outputs(u_s: float, v_s: float, x_c: float, b: float, Kd: float, Kp: float) -> tuple[float, float]:
+    """(F_s, v_sd): the channel's decoder v_sd = (r u_s − F_s)/b, r = √(2b), and the PD law
+    F_s = Kd (v_sd − v_s) + Kp x_c solved together, F_s = (Kd r u_s − Kd b v_s + Kp b x_c)/(b + Kd)."""
+    r = math.sqrt(2.0 * b)
+    F = (Kd * r * u_s - Kd * b * v_s + Kp * b * x_c) / (b + Kd)
+    return F, (r * u_s - F) / b
+
+
+def wave_slave_pd_rate(u_s: float, v_s: float, b: float, Kd: float, Kp: float) -> tuple[float, float]:
+    """(a, c) of ẋ_c = v_sd − v_s = a − c x_c with v_sd of :func:`wave_slave_pd_outputs` substituted:
+    a = (r u_s − b v_s)/(b + Kd), c = Kp/(b + Kd) ≥ 0 (constants while u_s, v_s are held)."""
+    r = math.sqrt(2.0 * b)
+    return (r * u_s - b * v_s) / (b + Kd), Kp / (b + Kd)
+
+
+def wave_slave_pd_step(x_c: float, u_s: float, v_s: float, b: float, Kd: float, Kp: float, h: float) -> float:
+    """x_c after a step h with u_s, v_s held: the exact solution of ẋ_c = a − c x_c,
+    x_c + h φ(c h)(a − c x_c), φ(z) = (1 − e^{−z})/z (φ(0) = 1; expm1, no cancellation for small c h)."""
+    a, c = wave_slave_pd_rate(u_s, v_s, b, Kd, Kp)
+    z = c * h
+    phi = -math.expm1(-z) / z if z > 0.0 else 1.0
+    return x_c + h * phi * (a - c * x_c)

@@ -47,6 +47,7 @@ def fmus(tmp_path_factory) -> Path:
         slave_component(),
         environment_component("constant"),
         teleop_controller_component("four_channel"),
+        teleop_controller_component("wave_slave_pd"),
         channel_component(),
         channel_component(wave=True),
         channel_component(wave=True, delay_min_positive=True),
@@ -241,18 +242,21 @@ def test_force_reflection_delay_margin_and_crossover(fmus, tmp_path):
 
 
 def _wave_design(doc: dict, fr_doc: dict) -> dict:
-    """b, T, the coupler's eps and the PD gains of the wave system; checks that its slave controller is the PD
-    law F_s = Kd (v_sd - v_s) + Kp x_c of the force-reflection system with the wave decoder
-    v_sd = (r u_s - F_s)/b eliminated: F_s = (Kd r u_s - Kd b v_s + Kp b x_c)/(b + Kd)."""
+    """b, T and the PD gains of the wave system; checks that its slave controller is the wave-side PD FMU with the
+    PD gains of the force-reflection system and the channel's wave impedance.  Also returns the discrete extra
+    compliance δ = (1/φ − 1)/Kp of the sampled system, φ = (1 − e^{−ch})/(ch), c = Kp/(b + Kd): the FMU integrates
+    x_c exactly with u_s, v_s held, so x_c = φ Σ h (v_sd − v_s) over the sampled v_sd that the channel holds —
+    at rest the sampled loop has the compliance 1/Kp + δ instead of 1/Kp (δ ≈ h/(2(b + Kd)) → 0 with h)."""
     Kd, Kp = _pd(fr_doc)
-    ch, cp, g = _p(doc, "channel"), _p(doc, "coupler"), _p(doc, "slave_ctrl")
+    ch, g = _p(doc, "channel"), _p(doc, "slave_ctrl")
+    assert Path(doc["components"]["slave_ctrl"]["fmu"]).name == "teleop_wave_slave_pd.fmu"
+    assert Path(doc["components"]["channel"]["fmu"]).name == "channel_wave_strict.fmu"
     b, T = ch["b"], ch["delay"]
-    r = np.sqrt(2 * b)
-    assert g["C1_v"] == pytest.approx(Kd * r / (b + Kd), rel=1e-12)
-    assert g["Kv_s"] == pytest.approx(Kd * b / (b + Kd), rel=1e-12)
-    assert g["C1_x"] == pytest.approx(Kp * b / (b + Kd), rel=1e-12)
-    assert cp["B_s"] == 1.0 and cp["K_s"] == 0.0  # eps x_c'' + x_c' = v_sd - v_s
-    return {"b": b, "T": T, "eps": cp["M_s"], "Kd": Kd, "Kp": Kp, "r": r}
+    assert g["b"] == b and (g["Kd"], g["Kp"]) == (Kd, Kp) and g["x_c0"] == 0.0
+    h = doc["step"]
+    z = Kp / (b + Kd) * h
+    phi = -np.expm1(-z) / z
+    return {"b": b, "T": T, "Kd": Kd, "Kp": Kp, "r": np.sqrt(2 * b), "h": h, "phi": phi, "delta": (1 / phi - 1) / Kp}
 
 
 def test_wave_variables_stable_passive_with_closed_form_drift(fmus, tmp_path):
@@ -262,11 +266,11 @@ def test_wave_variables_stable_passive_with_closed_form_drift(fmus, tmp_path):
     assert _bodies(fr).keys() == d.keys() and all(
         _p(doc, c) == _p(fr, c) for c in ("operator", "master", "slave", "environment")
     )  # the same bodies as the force-reflection system
-    b, T, eps, Kd, Kp = w["b"], w["T"], w["eps"], w["Kd"], w["Kp"]
-    assert T == 0.1 and Kd >= eps * Kp  # Z_c = Kd + Kp/(s (1 + eps s)) is positive real iff Kd >= eps Kp
+    b, T, Kd, Kp, h = w["b"], w["T"], w["Kd"], w["Kp"], w["h"]
+    assert T == 0.1 and "coupler" not in doc["components"]
 
     # analysis: passive terminations (|Gamma| <= 1), all roots but the neutral s = 0 in Re s < 0
-    Zc = ct.tf([Kd], [1.0]) + ct.tf([Kp], [eps, 1.0, 0.0])
+    Zc = ct.tf([Kd], [1.0]) + ct.tf([Kp], [1.0, 0.0])  # the PD Kd + Kp/s on v_sd - v_s
     Z_slave = 1 / (1 / Zc + 1 / (d["Zs"] + d["Ze"]))
     loop = wave_variable_loop(d["Zm"] + d["Zh"], Z_slave, b)
     freqs = np.logspace(-3, 5, 2000)
@@ -274,19 +278,27 @@ def test_wave_variables_stable_passive_with_closed_form_drift(fmus, tmp_path):
         assert max(abs(complex(G(1j * x))) for x in freqs) <= 1 + 1e-12
     roots = delayed_characteristic_roots(loop["loop"], 2 * T)
     assert abs(roots[0]) < 1e-9  # neutral: the drift mode
-    dominant = roots[1]  # -2.283 + 7.601j
+    dominant = roots[1]  # -2.285 + 7.602j
     assert dominant.real < -1.0
 
     r = _run(fmus, tmp_path, doc)
-    t, h = r.time, r.time[1] - r.time[0]
-    vm, xm, xs, xc = r["master.v_m"], r["master.x_m"], r["slave.x_s"], r["coupler.x_s"]
-    Fmd, vsd, Fs = r["channel.F_md[1]"], r["channel.v_sd[1]"], r["slave_ctrl.tau_s"]
-    # the eliminated loop holds exactly: F_s is the PD law evaluated with the channel's own v_sd
-    assert np.abs(Fs - (Kd * (vsd - r["slave.v_s"]) + Kp * xc)).max() < 1e-9
-    # bounded, and the transient decays like the dominant root (measured -2.274 1/s, 7.572 rad/s)
+    t = r.time
+    assert t[1] - t[0] == h
+    vm, xm, xs, vs = r["master.v_m"], r["master.x_m"], r["slave.x_s"], r["slave.v_s"]
+    xc, Fs, tau = r["slave_ctrl.x_c"], r["slave_ctrl.F_s"], r["slave_ctrl.tau_s"]
+    Fmd, vsd = r["channel.F_md[1]"], r["channel.v_sd[1]"]
+    # the decoder and the PD law are solved consistently: the channel's own v_sd (from the F_s fed back) equals the
+    # controller's, and F_s is the PD law evaluated with it (measured 0 and 2.7e-15 N)
+    assert np.array_equal(tau, Fs)
+    assert np.abs(vsd - r["slave_ctrl.v_sd"]).max() < 1e-12 * np.abs(vsd).max()
+    assert np.abs(Fs - (Kd * (vsd - vs) + Kp * xc)).max() < 1e-9
+    # x_c integrated exactly with u_s, v_s held: x_c = φ Σ h (v_sd − v_s) over the sampled values (4e-17 m)
+    assert np.abs(xc - w["phi"] * _left_sum(t, vsd - vs)).max() < 1e-12 * np.abs(xc).max()
+    assert np.abs(r["slave_ctrl.x_sd"] - (xs + xc)).max() == 0.0
+    # bounded, and the transient decays like the dominant root (measured -2.279 1/s, 7.570 rad/s)
     assert np.abs(xm).max() < 0.03 and np.abs(r["environment.F_e"]).max() < 1.1 * d["F"]
     sigma, omega = _peaks(t, xm - xm[-1], 0.3, 5.0)
-    assert sigma == pytest.approx(dominant.real, rel=0.03) and omega == pytest.approx(dominant.imag, rel=0.03)
+    assert sigma == pytest.approx(dominant.real, rel=0.01) and omega == pytest.approx(dominant.imag, rel=0.01)
     assert np.ptp(xm[t >= 8.0]) < 1e-9
     # passivity of the channel: energy put in (sampled power, held over each step) >= 0 at all times, and it is
     # the wave energy in transit, 1/2 sum over the last T of (u_m^2 + w_s^2) h (second computation)
@@ -295,60 +307,66 @@ def test_wave_variables_stable_passive_with_closed_form_drift(fmus, tmp_path):
     q = np.concatenate([[0.0], np.cumsum(0.5 * (r["channel.u_m[1]"] ** 2 + r["channel.w_s[1]"] ** 2))]) * h
     transit = q[np.arange(len(t))] - q[np.maximum(np.arange(len(t)) - N, 0)]
     assert E.min() >= -1e-12 and np.abs(E - transit).max() < 1e-12 and E.max() > 1e-2
-    # the closed loop is passive: stored energy (bodies, wall, coupling spring, channel) <= operator's work
+    # the closed loop is passive: stored energy (bodies, wall, PD spring, channel) <= operator's work
     H = _stored_energy(r, d, Kp, xc) + E
     W = _left_sum(t, r["operator.F_h_star"] * vm)
-    assert (W - H).min() > -1e-3 * W.max()  # measured -3.6e-5 J of 0.083 J (discretization, -1.3e-5 at h/2)
+    assert (W - H).min() > -1e-3 * W.max()  # measured -3.6e-5 J of 0.113 J (discretization, -1.3e-5 at h/2)
     # position drift, closed form: integrating the wave relations from rest, at rest again
     # x_m - x_sd = F T / b, the channel acts as a compliance T/b in series, so the static force is
-    # F = F*/(1 + K_h (1/K_e + 1/Kp + T/b)) (T = 0: the direct connection's F*/(1 + K_h (1/K_e + 1/Kp)))
+    # F = F*/(1 + K_h (1/K_e + 1/Kp + T/b)) (T = 0: the direct connection's F*/(1 + K_h (1/K_e + 1/Kp))).
+    # Sampled: the channel's invariant is Σ h (v_m - v_sd) = F T/b over the held samples, and x_c = φ Σ h (v_sd -
+    # v_s), so the PD spring acts as 1/Kp + δ: F_h = F*/(1 + K_h (1/K_e + 1/Kp + δ + T/b)) exactly (1e-10), and
+    # x_m - x_sd = F (T/b + δ); δ = 5.0e-6 m/N at h = 1 ms moves F by -3.3e-4 relative, the drift by +0.22 %
     F = d["F"] / (1 + d["K_h"] * (1 / d["K_e"] + 1 / Kp + T / b))
-    x_sd = xs + xc  # eps v_c + x_c = ∫(v_sd - v_s), and v_c = 0 at rest
-    assert r["environment.F_e"][-1] == pytest.approx(F, rel=1e-8)
-    assert r["operator.F_h"][-1] == pytest.approx(F, rel=1e-8)  # static force transparency
-    assert xm[-1] - x_sd[-1] == pytest.approx(F * T / b, rel=1e-6)  # drift 6.67 mm
-    assert x_sd[-1] == pytest.approx(_left_sum(t, vsd)[-1], rel=1e-6)
+    Fh = d["F"] / (1 + d["K_h"] * (1 / d["K_e"] + 1 / Kp + w["delta"] + T / b))
+    assert w["delta"] == pytest.approx(h / (2 * (b + Kd)), rel=1e-3)
+    x_sd = xs + xc
+    assert r["environment.F_e"][-1] == pytest.approx(Fh, rel=1e-8)
+    assert r["operator.F_h"][-1] == pytest.approx(Fh, rel=1e-8)  # static force transparency
+    assert xm[-1] - x_sd[-1] == pytest.approx(Fh * (T / b + w["delta"]), rel=1e-6)  # drift 6.68 mm
+    assert Fh == pytest.approx(F, rel=5e-4) and Fh * (T / b + w["delta"]) == pytest.approx(F * T / b, rel=3e-3)
     # what stays in the channel at rest is the energy of that compliance, F^2 T / (2b) (0.0111 J)
-    assert E[-1] == pytest.approx(F**2 * T / (2 * b), rel=1e-6)
+    assert E[-1] == pytest.approx(Fh**2 * T / (2 * b), rel=1e-6)
 
 
 def test_wave_at_zero_delay_is_the_direct_connection(fmus, tmp_path):
-    """T = 0 with the PD law on v_sd (the algebraic loop F_s <-> v_sd solved by the master's Newton iteration)
-    = the channel removed."""
+    """T = 0 (the channel variant that allows it; the loop F_s -> u_s -> F_s through the channel's zero-delay
+    algebra, solved by the master's Newton iteration): the channel is transparent at every communication point,
+    v_sd = v_m and F_md = F_s, so the slave controller's law is the PD on the master's velocity
+    F_s = Kd (v_m - v_s) + Kp x_c — the direct connection — and the rest state is its static balance."""
     doc, fr = _doc(WAVE), _doc(FORCE_REFLECTION)
-    # the shipped file reads the received wave u_s (a local) to solve its loop: valid only for T >= the step,
-    # which its strict channel variant enforces
+    # the shipped file reads the received wave u_s without iterating: valid only for T >= the step, which its
+    # strict channel variant enforces
     with pytest.raises(cosim.CosimError, match="initialisation failed"):
         _run(fmus, tmp_path, doc, {"channel": {"delay": 0.0}}, stop_time=0.01)
     w = _wave_design(doc, fr)
     Kd, Kp = w["Kd"], w["Kp"]
-    pd = {"Kv_s": Kd, "C1_v": Kd, "C1_x": Kp}
     wave = copy.deepcopy(doc)
     wave["components"]["channel"]["fmu"] = "channel_wave.fmu"  # the variant that allows delay 0
-    wave["connections"] = [c for c in wave["connections"] if c[0] != "channel.u_s[1]"]
-    wave["connections"].append(["channel.v_sd[1]", "slave_ctrl.v_m"])
-    r_wave = _run(
+    with pytest.raises(cosim.CosimError, match="algebraic loop"):  # u_s now depends on F_s: refused unless iterated
+        _run(fmus, tmp_path, wave, {"channel": {"delay": 0.0}}, stop_time=0.01)
+    r = _run(
         fmus,
         tmp_path,
         wave,
-        {"channel": {"delay": 0.0}, "slave_ctrl": pd},
-        stop_time=3.0,
+        {"channel": {"delay": 0.0}},
+        stop_time=4.0,
         loop_iterations=20,
         loop_tolerance=1e-13,
     )
-    direct = copy.deepcopy(doc)
-    del direct["components"]["channel"]
-    direct["record"] = []
-    replace = {"channel.F_md[1]": "slave_ctrl.tau_s", "channel.v_sd[1]": "master.v_m"}
-    direct["connections"] = [
-        [replace.get(src, src), dst]
-        for src, dst in doc["connections"]
-        if not dst.startswith("channel.") and src != "channel.u_s[1]"
-    ] + [["master.v_m", "slave_ctrl.v_m"]]
-    r_direct = _run(fmus, tmp_path, direct, {"slave_ctrl": pd}, stop_time=3.0)
-    for name in ("master.x_m", "slave.x_s", "environment.F_e", "operator.F_h", "coupler.x_s"):
-        scale = np.abs(r_direct[name]).max()
-        assert np.abs(r_wave[name] - r_direct[name]).max() <= 1e-9 * scale, name
+    vm, vs, xc, Fs = r["master.v_m"], r["slave.v_s"], r["slave_ctrl.x_c"], r["slave_ctrl.F_s"]
+    vscale, Fscale = np.abs(vm).max(), np.abs(Fs).max()
+    assert vscale > 1e-2 and Fscale > 1.0
+    assert np.abs(r["channel.v_sd[1]"] - vm).max() < 1e-12 * vscale
+    assert np.abs(r["slave_ctrl.v_sd"] - vm).max() < 1e-12 * vscale
+    assert np.abs(r["channel.F_md[1]"] - Fs).max() < 1e-12 * Fscale
+    assert np.abs(Fs - (Kd * (vm - vs) + Kp * xc)).max() < 1e-12 * Fscale
+    assert np.abs(xc - w["phi"] * _left_sum(r.time, vm - vs)).max() < 1e-12 * np.abs(xc).max()
+    # at rest: F = F*/(1 + K_h (1/K_e + 1/Kp)) with the sampled PD compliance 1/Kp + δ (see _wave_design)
     d = _bodies(doc)
+    late = r.time >= 3.0
     F = d["F"] / (1 + d["K_h"] * (1 / d["K_e"] + 1 / Kp))
-    assert r_wave["environment.F_e"][-1] == pytest.approx(F, rel=1e-6)
+    Fh = d["F"] / (1 + d["K_h"] * (1 / d["K_e"] + 1 / Kp + w["delta"]))
+    assert np.abs(r["environment.F_e"][late] - Fh).max() < 1e-8 * Fh
+    assert np.abs(r["operator.F_h"][late] - Fh).max() < 1e-8 * Fh
+    assert Fh == pytest.approx(F, rel=1e-3)

@@ -11,7 +11,9 @@ plant-side FMUs of ``modelgen.fmu.teleop_bodies``:
 - parametrizable variations (Eqs. 97–101): V of Eq. (99) non-increasing, errors → 0 (Theorem 6); the adaptation
   integrals of the FMUs (exact for 100–101, RK4 for the σ-modification 105–108) against SciPy's solve_ivp;
 - unparametrizable variations (Eqs. 104–108): σ switches on when ‖θ̂_0‖ ≥ M_1 and keeps the estimates bounded;
-- four-channel hybrid matrix (Eq. 68, ERRATA) of Lawrence's transparent design and of the force design.
+- four-channel hybrid matrix (Eq. 68, ERRATA) of Lawrence's transparent design and of the force design;
+- slave PD behind a wave channel: decoder + PD law solved together (both equations hold on the FMU's outputs),
+  x_c integrated exactly (against SciPy's solve_ivp of the unsolved pair over long steps).
 """
 
 from __future__ import annotations
@@ -83,6 +85,9 @@ def test_model_structure_and_arguments(built):
         d = deps(law)
         assert d["theta_hat0[6]"] == d["psi_hat0"] == d["theta_hat[3]"] == [], law
     assert deps("unparam_tv")["sigma_theta"] == deps("unparam_tv")["sigma_psi"] == []
+    wd = deps("wave_slave_pd")
+    assert wd["tau_s"] == wd["F_s"] == wd["v_sd"] == ["u_s", "v_s"]
+    assert wd["x_c"] == [] and wd["x_sd"] == ["x_s"]
     assert "sigma_theta" not in deps("param_tv") and "theta_hat0[7]" not in deps("param_tv")
     with pytest.raises(ValueError, match="law"):
         teleop_controller_component("pd")
@@ -105,11 +110,14 @@ def test_bad_parameters_are_rejected(built):
         ("unparam_tv", {"sigma_psi0": 0.0}),
         ("unparam_tv", {"M1_bound": -1.0}),
         ("unparam_tv", {"solver_step": 0.0}),
+        ("wave_slave_pd", {"b": 0.0}),
+        ("wave_slave_pd", {"Kd": -1.0}),
+        ("wave_slave_pd", {"Kp": -0.5}),
     )
     for law, bad in cases:
         with pytest.raises(FMICallException):
             FmuDriver(built[law, 2], bad)
-    for law in ("disturbed_tv", "param_tv", "unparam_tv"):  # the defaults are valid
+    for law in ("disturbed_tv", "param_tv", "unparam_tv", "wave_slave_pd"):  # the defaults are valid
         FmuDriver(built[law, 2], {}).close()
 
 
@@ -429,6 +437,76 @@ def test_tv_adaptation_integration_against_solve_ivp():
             assert errors[-1] < 1e-7 and errors[0] / errors[2] > 100, (name, errors)
         else:  # 4th order: 16 per halving, measured e.g. 3.7e-8, 2.3e-9, 1.4e-10 ("full")
             assert errors[-1] < 1e-9 and errors[0] / errors[2] > 100, (name, errors)
+
+
+# b, Kd, Kp: random, a pure damper (Kp = 0: the linear branch φ = 1) and a pure spring (Kd = 0)
+WAVE_PD_GAINS = {"random": None, "damper": (30.0, 20.0, 0.0), "spring": (8.0, 0.0, 400.0)}
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("gains", list(WAVE_PD_GAINS))
+def test_wave_slave_pd_matches_reference(built, gains, version):
+    """teleop_wave_slave_pd against the reference over 40 steps of 10 ms with random held inputs (c h up to ~1:
+    the exponential matters); on the FMU's own outputs the decoder v_sd = (r u_s − F_s)/b and the PD law
+    F_s = Kd (v_sd − v_s) + Kp x_c both hold (the algebra solved, independently of the reference)."""
+    rng = np.random.default_rng(19)
+    if WAVE_PD_GAINS[gains] is None:
+        b, Kd, Kp = rng.uniform(5.0, 60.0), rng.uniform(5.0, 60.0), rng.uniform(100.0, 3000.0)
+    else:
+        b, Kd, Kp = WAVE_PD_GAINS[gains]
+    x_c = 0.013
+    fmu = FmuDriver(built["wave_slave_pd", version], {"b": b, "Kd": Kd, "Kp": Kp, "x_c0": x_c})
+    r = math.sqrt(2.0 * b)
+    names = ["tau_s", "F_s", "v_sd", "x_c", "x_sd"]
+    start = x_c
+    for _ in range(N_STEPS):
+        u_s, x_s, v_s = rng.uniform(-1.5, 1.5, 3)
+        fmu.set({"u_s": u_s, "x_s": x_s, "v_s": v_s})
+        F, v_sd = tl.wave_slave_pd_outputs(u_s, v_s, x_c, b, Kd, Kp)
+        got = fmu.get(names)
+        np.testing.assert_allclose(got, [F, F, v_sd, x_c, x_s + x_c], rtol=1e-10, atol=1e-10)
+        assert abs(got[2] - (r * u_s - got[1]) / b) < 1e-12 * (1.0 + abs(got[2]))
+        assert abs(got[1] - (Kd * (got[2] - v_s) + Kp * got[3])) < 1e-12 * (1.0 + abs(got[1]) + Kp * abs(got[3]))
+        fmu.step(H)
+        x_c = tl.wave_slave_pd_step(x_c, u_s, v_s, b, Kd, Kp, H)
+    assert abs(x_c - start) > 1e-3  # the state moves
+    fmu.close()
+
+
+def test_wave_slave_pd_integration_against_solve_ivp():
+    """Over one step with u_s, v_s held, v_sd moves with x_c: the closed-form exponential of the reference (and
+    the FMU) against a fine DOP853 solve of ẋ_c = v_sd − v_s where (F_s, v_sd) is re-solved at every evaluation
+    from the two *unsolved* equations (decoder and PD law as a 2×2 linear system).  Long steps, c h from 0.01 to
+    50: agreement to 1e-12 of the change (measured ≤ 4e-15), where forward Euler (v_sd held) is off by 0.5 % of
+    it at c h = 0.01 and by 49 times it at c h = 50."""
+    rng = np.random.default_rng(22)
+    b, Kd, Kp = 50.0, 50.0, 500.0  # c = Kp / (b + Kd) = 5 1/s
+    r = math.sqrt(2.0 * b)
+
+    def pair(u_s, v_s, x_c):
+        # unknowns (F_s, v_sd): F_s + b v_sd = r u_s (decoder), F_s − Kd v_sd = −Kd v_s + Kp x_c (PD)
+        return np.linalg.solve([[1.0, b], [1.0, -Kd]], [r * u_s, -Kd * v_s + Kp * x_c])
+
+    worst_euler = 0.0
+    for h in (0.002, 0.02, 0.2, 1.0, 10.0):
+        u_s, v_s, x0 = rng.uniform(-1.0, 1.0, 3)
+
+        def rate(_t, y, u_s=u_s, v_s=v_s):
+            return [pair(u_s, v_s, y[0])[1] - v_s]  # v_sd − v_s, v_sd re-solved at the current x_c
+
+        sol = solve_ivp(rate, (0.0, h), [x0], method="DOP853", rtol=1e-13, atol=1e-15)
+        assert sol.success
+        exact = tl.wave_slave_pd_step(x0, u_s, v_s, b, Kd, Kp, h)
+        change = abs(sol.y[0, -1] - x0)
+        assert change > 1e-4
+        assert abs(exact - sol.y[0, -1]) < 1e-12 * change, (h, exact - sol.y[0, -1])
+        F, v_sd = tl.wave_slave_pd_outputs(u_s, v_s, x0, b, Kd, Kp)
+        np.testing.assert_allclose(pair(u_s, v_s, x0), [F, v_sd], rtol=1e-13, atol=1e-13)
+        worst_euler = max(worst_euler, abs(x0 + h * (v_sd - v_s) - sol.y[0, -1]) / change)
+    assert worst_euler > 1.0  # holding v_sd instead (Euler) would be badly wrong at c h >= 1
+    # Kp = 0: no decay, x_c advances by h a exactly
+    a, c = tl.wave_slave_pd_rate(0.3, -0.2, b, Kd, 0.0)
+    assert c == 0.0 and tl.wave_slave_pd_step(0.1, 0.3, -0.2, b, Kd, 0.0, 0.5) == 0.1 + 0.5 * a
 
 
 # ---------------------------------------------------------------------------------------------------------------

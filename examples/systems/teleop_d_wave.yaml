@@ -2,28 +2,29 @@
 # (channel_wave_strict, T = 0.1 s, b = 50 N.s/m = Kd: matched to the slave controller's damping, so the slave
 # side reflects no wave at high frequency).  The master feels tau_m = -F_md; the slave side is the PD law
 #   F_s = tau_s = Kd (v_sd - v_s) + Kp x_c,   x_c = integral of (v_sd - v_s)   (Niemeyer-Slotine slave PD)
-# Position of the command: `coupler` is a teleop_slave instance used as an integrator, eps x_c'' + x_c' =
-# v_sd - v_s with eps = 2e-4 s (Z_c = Kd + Kp/(s (1 + eps s)) is positive real since Kd >= eps Kp).
-# Algebraic loop: v_sd = (r u_s - F_s)/b (r = sqrt(2b)) depends on F_s, and F_s on v_sd.  It is solved
-# exactly, not lagged and not iterated (with b = Kd the master's fixed-point iteration has factor Kd/b = 1
-# and would not converge): slave_ctrl computes F_s = (Kd r u_s - Kd b v_s + Kp b x_c)/(b + Kd) from the
-# received wave u_s, i.e. Kv_s = Kd b/(b+Kd) = 25, C1_v = Kd r/(b+Kd) = 5 (on u_s), C1_x = Kp b/(b+Kd) = 250.
-# u_s is the channel's output "received forward wave": in the strict variant it depends on no input (it comes
-# from the delay line alone, T >= the step, enforced: delay 0 is refused at initialization).
-# The test checks F_s = Kd (v_sd - v_s) + Kp x_c with the channel's own v_sd at every point (1.8e-15 N).
+# with Kd = 50, Kp = 500, in one FMU, teleop_wave_slave_pd: the decoder v_sd = (r u_s - F_s)/b (r = sqrt(2b))
+# and the PD law are solved together from the received wave u_s, F_s = (Kd r u_s - Kd b v_s + Kp b x_c)/(b + Kd),
+# and x_c' = v_sd - v_s = a - c x_c (a, c > 0 constant with u_s, v_s held) is integrated exactly (exponential).
+# No algebraic loop: u_s is the strict channel's output "received forward wave", which depends on no input
+# (it comes from the delay line alone, T >= the step, enforced: delay 0 is refused at initialization).  F_s is
+# fed back to the channel, whose own v_sd[1] then equals the controller's v_sd (the test checks it: 0 difference;
+# F_s = Kd (v_sd - v_s) + Kp x_c with the channel's v_sd to 2.7e-15 N).
 #
 # Claim: stable and bounded at T = 0.1 s; the channel is passive; the position drifts.
-# Analysis (cosim.analysis.wave_variable_loop): |Gamma_m|, |Gamma_s| <= 1; roots of 1 - Gamma_m Gamma_s
-#   e^{-2sT}: 0 (neutral, the drift mode), -2.283 +- 7.601j, -3.516 +- 24.90j, ...
-# Measured (tests/test_scenario_d.py, h = 1 ms): transient decays at -2.274 1/s, 7.572 rad/s; max x_m
-#   22.7 mm, max F_e 5.20 N; at rest by 8 s (x_m varies by 2.4e-10 m over [8, 10] s).
+# Analysis (cosim.analysis.wave_variable_loop, Z_c = Kd + Kp/s): |Gamma_m|, |Gamma_s| <= 1; roots of
+#   1 - Gamma_m Gamma_s e^{-2sT}: 0 (neutral, the drift mode), -2.285 +- 7.602j, -3.515 +- 24.90j, ...
+# Measured (tests/test_scenario_d.py, h = 1 ms): transient decays at -2.279 1/s (-0.29 %), 7.570 rad/s
+#   (-0.42 %); max x_m 22.7 mm, max F_e 5.20 N; at rest by 8 s (x_m varies by 2.3e-10 m over [8, 10] s).
 #   Channel energy sum h (v_m F_md - v_sd F_s): min 0 (>= 0 at every point), equal to the wave energy in
-#   transit 1/2 sum over the last T of h (u_m^2 + w_s^2) to 1e-16 J, max 0.0259 J, final 0.0111 J = F^2 T/(2b).
-#   Stored energy (bodies, wall, coupling spring, channel) <= operator's work + 3.6e-5 J (of 0.083 J; h/2:
-#   1.3e-5 J).  Static: F_e = F_h = 3.333 N = F*/(1 + K_h (1/K_e + 1/Kp + T/b)) (3.846 N without delay):
-#   x_m = 16.67 mm, x_sd = x_s + x_c = 10.00 mm, x_s = 3.33 mm: drift x_m - x_sd = F T/b = 6.67 mm (the
-#   channel acts as a compliance T/b in series).  Step halving: max change of x_m 2.0e-5 m (0.09 %), of F_e
-#   0.013 N (0.25 %); eps halved: 2.5e-6 m, 7e-4 N.
+#   transit 1/2 sum over the last T of h (u_m^2 + w_s^2) to 2e-15 J, max 0.0258 J, final 0.0111 J = F^2 T/(2b).
+#   Stored energy (bodies, wall, PD spring, channel) <= operator's work + 3.6e-5 J (of 0.113 J; h/2: 1.3e-5 J).
+#   Static: F_e = F_h = 3.332 N, x_m = 16.68 mm, x_sd = x_s + x_c = 9.997 mm, x_s = 3.332 mm, drift
+#   x_m - x_sd = 6.68 mm.  Continuous closed form: F = F*/(1 + K_h (1/K_e + 1/Kp + T/b)) = 3.333 N (3.846 N
+#   without delay), drift F T/b = 6.67 mm (the channel acts as a compliance T/b in series).  The sampled loop
+#   has the PD spring's compliance 1/Kp + delta, delta = (1/phi - 1)/Kp ~ h/(2(b + Kd)) = 5.0e-6 m/N
+#   (phi = (1 - e^{-ch})/(ch), c = Kp/(b + Kd): x_c = phi sum h (v_sd - v_s) over the samples the channel holds),
+#   which predicts the measured F_e (-3.3e-4 relative) and drift (+0.22 %) to 1e-10; both halve with h.
+#   Step halving: max change of x_m 2.2e-5 m (0.10 %), of F_e 0.012 N (0.24 %).
 # Build the FMUs first: `modelgen generate-teleop --fmi 2`.
 name: teleop_d_wave
 step: 0.001
@@ -36,11 +37,8 @@ components:
                  parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 0.0, Kx_s: 0.0, C1_a: 0.0, C1_v: 0.0, C1_x: 0.0,
                               C2: 1.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
   channel:      {fmu: ../../generated/teleop/channel_wave_strict.fmu, parameters: {delay: 0.1, b: 50.0}}
-  coupler:      {fmu: ../../generated/teleop/teleop_slave.fmu,
-                 parameters: {M_s: 0.0002, B_s: 1.0, K_s: 0.0, solver_step: 0.00005}}
-  slave_ctrl:   {fmu: ../../generated/teleop/teleop_four_channel.fmu,
-                 parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 25.0, Kx_s: 0.0, C1_a: 0.0, C1_v: 5.0, C1_x: 250.0,
-                              C2: 0.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
+  slave_ctrl:   {fmu: ../../generated/teleop/teleop_wave_slave_pd.fmu,
+                 parameters: {b: 50.0, Kd: 50.0, Kp: 500.0, x_c0: 0.0}}
   slave:        {fmu: ../../generated/teleop/teleop_slave.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
   environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu,
                  parameters: {M0: 0.0, B0: 20.0, K0: 1000.0, x_wall: 0.0}}
@@ -52,15 +50,14 @@ connections:
   - ["master_ctrl.tau_m", "master.tau_m"]
   - ["channel.F_md[1]", "master_ctrl.F_e"]
   - ["master.v_m", "channel.v_m[1]"]
-  - ["slave_ctrl.tau_s", "channel.F_s[1]"]
-  - ["channel.v_sd[1]", "coupler.tau_s"]
-  - ["slave.v_s", "coupler.F_e"]
-  - ["coupler.x_s", "slave_ctrl.x_m"]
-  - ["channel.u_s[1]", "slave_ctrl.v_m"]
+  - ["channel.u_s[1]", "slave_ctrl.u_s"]
+  - ["slave.x_s", "slave_ctrl.x_s"]
   - ["slave.v_s", "slave_ctrl.v_s"]
+  - ["slave_ctrl.F_s", "channel.F_s[1]"]
   - ["slave_ctrl.tau_s", "slave.tau_s"]
   - ["slave.x_s", "environment.x_s"]
   - ["slave.v_s", "environment.v_s"]
   - ["slave.a_s", "environment.a_s"]
   - ["environment.F_e", "slave.F_e"]
-record: ["operator.F_h_star", "channel.u_m[1]", "channel.u_s[1]", "channel.w_s[1]", "channel.w_m[1]"]
+record: ["operator.F_h_star", "channel.v_sd[1]", "channel.u_m[1]", "channel.w_s[1]", "channel.w_m[1]", "slave_ctrl.v_sd",
+         "slave_ctrl.x_c", "slave_ctrl.x_sd"]

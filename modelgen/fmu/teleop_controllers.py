@@ -62,6 +62,28 @@ Python references: :mod:`modelgen.teleop_laws`.  Laws (:func:`teleop_controller_
     beyond; parameters ``M1_bound`` (on the Euclidean ‖θ̂_0‖ of all six entries), ``M2_bound`` (on |ψ̂_0|),
     ``sigma_theta0``, ``sigma_psi0``, ``solver_step``.  Extra outputs sigma_theta, sigma_psi.
 
+``wave_slave_pd`` → ``teleop_wave_slave_pd`` (slave side of the wave-variable channel, Niemeyer–Slotine PD)
+    Inputs ``u_s`` (the forward wave received from ``channel_wave[_strict]``, its output ``u_s[i]``), ``x_s``,
+    ``v_s``; parameters ``b`` (the wave impedance, **must equal the channel's** — the channel's generic default
+    is 1, this FMU's 50 = ``Kd``, so set both), ``Kd``, ``Kp`` (≥ 0), ``x_c0``.  The channel's decoder
+    v_sd = (r u_s − F_s)/b (r = √(2b)) and the PD law F_s = Kd (v_sd − v_s) + Kp x_c, x_c = ∫(v_sd − v_s) dt
+    (x_c(0) = ``x_c0``) are one linear algebraic loop, solved here in closed form:
+    F_s = (Kd r u_s − Kd b v_s + Kp b x_c)/(b + Kd), v_sd = (r u_s − F_s)/b.  Outputs ``tau_s`` = ``F_s`` (the
+    same value twice: the force on the slave and the channel's slave-side input ``F_s[i]``; positive F_s pushes
+    the slave and opposes v_sd in the channel), ``v_sd`` (equal to the channel's own v_sd[i] once F_s is fed
+    back: a check of the algebra), ``x_c`` and ``x_sd`` = x_s + x_c (the commanded position, x_c0 = 0 and
+    x_s(0) = 0: the integral of v_sd).  Feedthrough: tau_s, F_s, v_sd ← u_s, v_s; x_sd ← x_s; x_c ← none.
+    With the strict channel (u_s depends on no input) the loop F_s → channel → u_s is broken by the delay line.
+    Integration: with v_sd substituted, ẋ_c = v_sd − v_s = a − c x_c, a = (r u_s − b v_s)/(b + Kd),
+    c = Kp/(b + Kd) ≥ 0 — v_sd itself moves inside the step through x_c, only u_s and v_s are held — so the
+    step is the exact exponential x_c(t + h) = x_c + h φ(c h)(a − c x_c), φ(z) = (1 − e^{−z})/z (``expm1``,
+    φ(0) = 1), for every h (no stability limit).  Consequence for the sampled signals: x_c(t_n) − x_c0 =
+    φ(c h) Σ_k h (v_sd(t_k) − v_s(t_k)) exactly.  The channel holds the sampled v_sd(t_k) over the step, so in
+    the coupled sampled loop the PD spring acts as the compliance 1/Kp + δ, δ = (1/φ − 1)/Kp ≈ h/(2(b + Kd)):
+    a first-order sampling effect on the static balance (scenario d: −3.3e-4 on the force at h = 1 ms), which
+    the scenario test predicts exactly.  (Holding v_sd instead, i.e. forward Euler on x_c, would keep the
+    channel's discrete drift invariant exact, but it is not the solution under the held u_s, v_s.)
+
 Sampling rule (all laws): the outputs depend directly on the inputs (direct feedthrough, declared in the
 ModelStructure) and are recomputed whenever inputs are set; over a communication step the inputs are held
 (ZOH).  For ``adaptive`` and ``jumping`` the adaptation rates are then constant in time except for the indicator
@@ -100,7 +122,17 @@ from dataclasses import dataclass
 from .component import Component
 from .teleop_bodies import _component
 
-LAWS = ("adaptive", "jumping", "force_design", "four_channel", "known_tv", "disturbed_tv", "param_tv", "unparam_tv")
+LAWS = (
+    "adaptive",
+    "jumping",
+    "force_design",
+    "four_channel",
+    "known_tv",
+    "disturbed_tv",
+    "param_tv",
+    "unparam_tv",
+    "wave_slave_pd",
+)
 
 # default slave + environment: teleop_slave (M_s = 2, B_s = 5, K_s = 0) + teleop_environment_constant
 # (M_e = 0.5, B_e = 20, K_e = 1000)
@@ -371,6 +403,53 @@ def _four_channel() -> Component:
     )
 
 
+def _wave_slave_pd() -> Component:
+    """``teleop_wave_slave_pd``: the wave decoder and the slave PD solved together, x_c integrated exactly
+    (module doc)."""
+    Kd, Kp = PD_DEFAULT["Kv_s"], PD_DEFAULT["Kx_s"]
+    params = [
+        _V("b", "b", Kd, "N.s/m", "wave impedance b > 0, equal to the channel's b (default matched to Kd)"),
+        _V("Kd", "Kd", Kd, "N.s/m", "PD damping Kd >= 0 on v_sd - v_s"),
+        _V("Kp", "Kp", Kp, "N/m", "PD stiffness Kp >= 0 on x_c"),
+        _V("x_c0", "x_c0", 0.0, "m", "initial x_c (x_c = x_c0 + integral of v_sd - v_s)"),
+    ]
+    inputs = [
+        _V("u_s", "u_s", unit="", text="forward wave received at the slave side (channel output u_s)"),
+        _V("x_s", "x_s", unit="m", text="slave position"),
+        _V("v_s", "v_s", unit="m/s", text="slave velocity"),
+    ]
+    dep = ("u_s", "v_s")
+    outputs = [
+        _V(
+            "tau_s",
+            "tau_s",
+            unit="N",
+            text="force on the slave tau_s = F_s = Kd (v_sd - v_s) + Kp x_c",
+            depends_on=dep,
+        ),
+        _V(
+            "F_s",
+            "F_s",
+            unit="N",
+            text="the same force, for the channel's F_s input: (Kd r u_s - Kd b v_s + Kp b x_c)/(b + Kd)",
+            depends_on=dep,
+        ),
+        _V("v_sd", "v_sd", unit="m/s", text="decoded velocity command v_sd = (r u_s - F_s)/b", depends_on=dep),
+        _V("x_c", "x_c", unit="m", text="PD position state x_c = x_c0 + integral of (v_sd - v_s)"),
+        _V("x_sd", "x_sd", unit="m", text="commanded position x_s + x_c", depends_on=("x_s",)),
+    ]
+    title = "slave PD behind a wave-variable channel, decoder and PD law solved together (Niemeyer-Slotine)"
+    return _build(
+        "teleop_wave_slave_pd",
+        f"1-DOF teleoperator: {title}",
+        "teleop_controller_component('wave_slave_pd')",
+        params,
+        inputs,
+        outputs,
+        {"law": "wave_slave_pd", "title": title, "n_jumps": 0},
+    )
+
+
 def _nominal_params() -> list[_V]:
     """M_s, B_s, K_s of teleop_slave and M0, M1, omega_M, … of teleop_environment_smooth (same names, defaults)."""
     Ms, Bs, Ks = SLAVE_DEFAULT
@@ -533,4 +612,6 @@ def teleop_controller_component(law: str, jumps: int = 2) -> Component:
         return _known_tv(law)
     if law in ("param_tv", "unparam_tv"):
         return _adaptive_tv(law)
+    if law == "wave_slave_pd":
+        return _wave_slave_pd()
     return _four_channel()
