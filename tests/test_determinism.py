@@ -30,7 +30,7 @@ def jittery_system(tmp_path_factory) -> Path:
         "teleop_operator_sine": human_operator_component("sine"),
         "teleop_master_force_design": master_force_design_component(),
         "teleop_adaptive_slave": teleop_controller_component("adaptive"),
-        "teleop_slave": slave_component(),
+        "teleop_slave_ft": slave_component(feedthrough=True),
         "teleop_environment_constant": environment_component("constant"),
         "channel_delay": channel_component(),
     }

@@ -543,8 +543,11 @@ def test_solved_inertial_loop_converges_for_a_heavy_operator(fmus, tmp_path):
         r = cosim.run(cosim.load_system(path))
         M, B, K = LOOP["M_m"] + heavy["M_h"], LOOP["B_m"] + heavy["B_h"], LOOP["K_m"] + heavy["K_h"]
         A, f = heavy["amplitude"], heavy["frequency"]
+        def rhs(t, y, A=A, f=f, B=B, K=K, M=M):
+            return [y[1], (A * math.sin(2 * math.pi * f * t) - B * y[1] - K * y[0]) / M]
+
         sol = scipy.integrate.solve_ivp(
-            lambda t, y: [y[1], (A * math.sin(2 * math.pi * f * t) - B * y[1] - K * y[0]) / M],
+            rhs,
             (0.0, T_LOOP),
             [LOOP["x0"], LOOP["v0"]],
             method="DOP853",
