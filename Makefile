@@ -41,9 +41,12 @@ test-slow: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
-## bench: derivation time and peak memory per example robot
-bench: $(STAMP)
+## bench: derivation time and peak memory per example robot; co-simulation master cost of the default
+##        teleoperation scenario (9 FMUs, 10 s at 1 kHz)
+bench: teleop-fmus $(STAMP)
 	$(BIN)/python bench/derive.py
+	$(BIN)/modelgen generate examples/robots/planar2.yaml --quiet
+	$(BIN)/python bench/cosim.py
 
 ## generate: C model functions and the plant FMUs (FMI 2 and 3) of ROBOT into generated/<robot>/
 generate: $(STAMP)
