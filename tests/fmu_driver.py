@@ -13,9 +13,10 @@ from fmpy.model_description import read_model_description
 
 
 class FmuDriver:
-    """Instantiate, initialise (with start values), set/get by name, step, close."""
+    """Instantiate, initialise (with start values; ``initialize=False`` stays in initialization mode), set/get by
+    name, step, close."""
 
-    def __init__(self, path: Path, start: dict[str, float] | None = None):
+    def __init__(self, path: Path, start: dict[str, float] | None = None, initialize: bool = True):
         self.md = read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.unzipped = fmpy.extract(str(path))
@@ -35,8 +36,13 @@ class FmuDriver:
             self.fmu.enterInitializationMode()
         if start:
             self.set(start)
-        self.fmu.exitInitializationMode()
         self.t = 0.0
+        if initialize:
+            self.fmu.exitInitializationMode()
+
+    def exit_initialization(self) -> None:
+        """Leave initialization mode (for a driver made with ``initialize=False``)."""
+        self.fmu.exitInitializationMode()
 
     def set(self, values: dict[str, float]) -> None:
         refs = [self.vr[k] for k in values]

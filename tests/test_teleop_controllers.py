@@ -764,3 +764,22 @@ def test_hybrid_matrix_of_transparent_and_force_designs(omega):
     # force design (72): C_m = −Z_m, C_2 = 1, C_4 = 0 gives H11 = 0, H12 = −1 (Eq. 71) for any C_1, C_3, C_s
     H = tl.hybrid_matrix(s, Zm, Zs, -Zm, Cs, 3.0 + 1.0 / s, 1.0, 0.5, 0.0)
     np.testing.assert_allclose(H[0], [0.0, -1.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("version", (2, 3))
+@pytest.mark.parametrize(
+    "law,estimate", [("adaptive", "theta_hat0[1]"), ("jumping", "M_hat0"), ("param_tv", "theta0_init[1]")]
+)
+def test_outputs_in_initialization_mode_follow_the_initial_estimates(built, law, estimate, version):
+    """An initial estimate set in initialization mode reaches the outputs at once: tau_s read before
+    exitInitializationMode equals tau_s read after it (and differs from the default estimate's)."""
+    inputs = {"x_m": 0.01, "v_m": 0.2, "a_m": 1.5, "x_s": -0.02, "v_s": 0.1}
+    fmu = FmuDriver(built[law, version], inputs)  # default estimates
+    default = fmu.get(["tau_s"])[0]
+    fmu.close()
+    fmu = FmuDriver(built[law, version], {**inputs, estimate: 7.0}, initialize=False)
+    during = fmu.get(["tau_s"])[0]
+    fmu.exit_initialization()
+    after = fmu.get(["tau_s"])[0]
+    fmu.close()
+    assert during == after and after != default
