@@ -89,10 +89,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                 filled = int(40 * fraction)
                 print(f"\r[{'#' * filled}{'.' * (40 - filled)}] {100 * fraction:5.1f}%", end="", file=sys.stderr)
 
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)  # before the run: an unwritable --out fails at once
         result = run(system, progress=bar)
         if not args.quiet:
             print(file=sys.stderr)
-        out = Path(args.out)
         csv = write_csv(result, out / f"{system.name}.csv")
         write_npz(result, out / f"{system.name}.npz")
         per_step = 1e6 * result.wall_time / max(result.fmu_steps, 1)
@@ -108,6 +109,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CosimError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 1
+    except OSError as exc:
+        print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
+        return 2
 
 
 def _plot(args: argparse.Namespace) -> int:

@@ -11,12 +11,12 @@ At each communication point t_k:
   components step (a direct-feedthrough path then lags one macro step).
 
 An algebraic loop (a cycle through direct-feedthrough outputs) is refused with
-the loop named, or, with ``loop_iterations > 0``, iterated at each
-communication point until the loop's signals change by less than
-``loop_tolerance`` (a loop that has not converged after ``loop_iterations``
-sweeps stops the run with an error).  Connections must join an output to an
-input.  Value references are resolved once; every get/set is one
-batched call per FMU and direction.
+the loop named, or, with ``loop_iterations > 0``, solved at every
+communication point (:class:`LoopSolver`: Newton by default, or fixed-point
+sweeps) to max |g(u) − u| ≤ ``loop_tolerance``; a loop not solved within
+``loop_iterations`` updates stops the run with an error.  Connections must
+join an output to an input.  Value references are resolved once; every
+get/set is one batched call per FMU and direction.
 """
 
 from __future__ import annotations
@@ -147,15 +147,31 @@ _FMI2_KEYS = itertools.count(1)
 
 
 def _instantiate(spec: ComponentSpec, start: float) -> Instance:
-    md = read_model_description(str(spec.fmu))
+    where = f"{spec.name} ({spec.fmu})"
+    try:
+        md = read_model_description(str(spec.fmu))
+    except Exception as exc:  # fmpy raises plain exceptions (bad zip, XML, schema): one line, no traceback
+        raise CosimError(f"{where}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
+    if md.coSimulation is None:
+        raise CosimError(f"{where}: the FMU does not support co-simulation")
+    variables = {v.name: v for v in md.modelVariables}
+    for name in spec.parameters:  # before anything is instantiated or unpacked
+        var = variables.get(name)
+        if var is None:
+            raise CosimError(f"{where}: parameters.{name}: no such variable in the FMU")
+        if var.causality not in ("parameter", "input") or var.variability == "constant":
+            raise CosimError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
     unzip = fmpy.extract(str(spec.fmu))
     fmi3 = md.fmiVersion.startswith("3")
     log: list[str] = []
     cls = FMU3Slave if fmi3 else FMU2Slave
-    fmu = cls(
-        guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=spec.name
-    )
-    variables = {v.name: v for v in md.modelVariables}
+    try:
+        fmu = cls(
+            guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=spec.name
+        )
+    except Exception as exc:  # no binary for this platform, unloadable library
+        shutil.rmtree(unzip, ignore_errors=True)
+        raise CosimError(f"{where}: cannot load the FMU's binary: {exc}") from None
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
     feed: dict[str, set[str]] = {}
     for unknown in md.outputs:
@@ -195,10 +211,11 @@ def _instantiate(spec: ComponentSpec, start: float) -> Instance:
                 b.values[k] = value
             b.set()
         fmu.exitInitializationMode()
-    except FMICallException as exc:
+    except Exception as exc:  # FMICallException, or fmpy's plain Exception when fmi2Instantiate returns NULL
         detail = "; ".join(log[-5:])
         try:
-            fmu.freeInstance()
+            if getattr(fmu, "component", None):
+                fmu.freeInstance()
         except Exception:  # the FMU already failed: its error is the one to report
             pass
         _FMI2_LOGS.pop(inst.log_key, None)
@@ -301,30 +318,36 @@ def _a_cycle(edges: dict[str, set[str]], members: set[str]) -> list[str]:
         seen.add(node)
 
 
-def loop_connections(system: System, insts: dict[str, Instance]) -> list:
-    """The connections that close algebraic loops: a direct-feedthrough output feeding a member of its own
-    strongly connected component."""
+def loop_connections(system: System, insts: dict[str, Instance]) -> list[list]:
+    """The connections that close algebraic loops, one list per loop (strongly connected component of the
+    feedthrough graph), loops in topological order: a direct-feedthrough output feeding a member of its own
+    component."""
     edges = _feedthrough_edges(system, insts)
-    group_of = {n: k for k, group in enumerate(strongly_connected(edges)) for n in group}
-    return [
-        c
-        for c in system.connections
-        if insts[c.src].feedthrough.get(c.src_var)
-        and group_of[c.src] == group_of[c.dst]
-        and (c.src != c.dst or c.dst in edges[c.src])
-    ]
+    loops = []
+    for group in strongly_connected(edges):
+        members = set(group)
+        conns = [
+            c
+            for c in system.connections
+            if c.src in members and c.dst in members and insts[c.src].feedthrough.get(c.src_var)
+        ]
+        if conns:
+            loops.append(conns)
+    return loops
 
 
 class LoopSolver:
-    """Solves the algebraic loops at a communication point: the loop inputs u (inputs fed by a direct-feedthrough
+    """Solves one algebraic loop at a communication point: the loop inputs u (inputs fed by a direct-feedthrough
     output of the same loop) satisfy u = g(u), where g sets u (with every other input as it is), reads the loop
-    components' outputs and maps them to the inputs.
+    components' outputs and maps them to the inputs.  Loops are solved in topological order, each followed by
+    an exchange so that the components between two loops pass on consistent values.
 
-    ``newton``: Newton's method on r(u) = g(u) − u with a forward-difference Jacobian ∂g/∂u, reused across steps
-    (chord iterations) and refreshed when the residual does not fall tenfold per iteration — a linear loop is
-    solved in one iteration whatever its gain (the inertial couplings of Eqs. 56/60 and 57/61).  ``fixed-point``:
-    repeated sweeps u ← g(u), which converge only if the loop gain is below one.  Either way, a loop not solved to
-    ``loop_tolerance`` (max |g(u) − u|) within ``loop_iterations`` iterations stops the run.
+    ``newton``: Newton's method on r(u) = g(u) − u with a forward-difference Jacobian ∂g/∂u, kept between
+    updates and steps (chord iterations) and computed anew whenever an update did not shrink the residual a
+    hundredfold — a linear loop is solved by one update whatever its gain (the inertial couplings of Eqs. 56/60
+    and 57/61); nonlinear ones (the K_D s‖Y‖² terms of Eqs. 90/104) take a few.  ``fixed-point``: repeated
+    sweeps u ← g(u), which converge only if the loop gain is below one.  Either way, a loop not solved to
+    ``loop_tolerance`` (max |g(u) − u|) within ``loop_iterations`` updates stops the run.
     """
 
     def __init__(self, method, conns, insts, gets, sets, into, S, G, tolerance, iterations, cell):
@@ -333,8 +356,7 @@ class LoopSolver:
         for n in self.members:
             if insts[n].spec.every != 1:
                 raise CosimError(f"{n}: a member of an algebraic loop must step every macro step (every: 1)")
-        self.sets, self.gets = [sets[n] for n in self.members], [gets[n] for n in self.members]
-        self.names = [n for n in self.members]
+        self.calls = [(n, sets[n], gets[n]) for n in self.members]
         self.u_index = np.array([sets[c.dst].offset + into[c.dst].index(c) for c in conns], dtype=int)
         self.g_index = np.array([gets[c.src].offset + gets[c.src].names.index(c.src_var) for c in conns], dtype=int)
         self.S, self.G = np.ctypeslib.as_array(S), np.ctypeslib.as_array(G)
@@ -344,7 +366,7 @@ class LoopSolver:
 
     def g(self, u: np.ndarray) -> np.ndarray:
         self.S[self.u_index] = u
-        for name, s, g in zip(self.names, self.sets, self.gets):
+        for name, s, g in self.calls:
             self.cell["who"] = name
             s.set()
             g.get()
@@ -368,27 +390,27 @@ class LoopSolver:
 
     def solve(self, t: float) -> None:
         u = self.S[self.u_index].copy()
+        gu = self.g(u)
+        change = float(np.abs(gu - u).max(initial=0.0))
         previous = np.inf
-        change = np.inf
-        for _ in range(self.iterations):
-            gu = self.g(u)
-            r = gu - u
-            change = float(np.abs(r).max(initial=0.0))
-            if change <= self.tolerance:
-                break
+        updates = 0
+        while change > self.tolerance:
+            if updates == self.iterations:
+                raise CosimError(
+                    f"algebraic loop not converged at t = {t:g}: max |g(u) - u| = {change:.3g} "
+                    f"(> loop_tolerance {self.tolerance:g}) after {updates} {self.method} updates; "
+                    "loop: " + "; ".join(self.labels)
+                )
             if self.method == "fixed-point":
                 u = gu
-                continue
-            if self.inverse is None or change > 0.1 * previous:
-                self._refresh(u, gu)
+            else:
+                if self.inverse is None or change > 0.01 * previous:
+                    self._refresh(u, gu)
+                u = u + self.inverse @ (gu - u)
             previous = change
-            u = u + self.inverse @ r
-        else:
-            raise CosimError(
-                f"algebraic loop not converged at t = {t:g}: max |g(u) - u| = {change:.3g} "
-                f"(> loop_tolerance {self.tolerance:g}) after {self.iterations} {self.method} iterations; "
-                "loop: " + "; ".join(self.labels)
-            )
+            gu = self.g(u)
+            change = float(np.abs(gu - u).max(initial=0.0))
+            updates += 1
         self.S[self.u_index] = u
         self.cell["who"] = None
 
@@ -527,22 +549,23 @@ def run(
         every = {n: insts[n].spec.every for n in insts}
         fmu_steps = sum((steps + every[n] - 1) // every[n] for n in insts)
         exchange, advance, cell = _compile(system, order, insts, gets, sets, into, feeds, every, profile, G, S)
-        solver = None
+        solvers = []
         if system.loop_iterations:
-            conns = loop_connections(system, insts)
-            if conns:
-                solver = LoopSolver(
-                    system.loop_solver,
-                    conns,
-                    insts,
-                    gets,
-                    sets,
-                    into,
-                    S,
-                    G,
-                    system.loop_tolerance,
-                    system.loop_iterations,
-                    cell,
+            for conns in loop_connections(system, insts):
+                solvers.append(
+                    LoopSolver(
+                        system.loop_solver,
+                        conns,
+                        insts,
+                        gets,
+                        sets,
+                        into,
+                        S,
+                        G,
+                        system.loop_tolerance,
+                        system.loop_iterations,
+                        cell,
+                    )
                 )
         rows = np.empty((steps + 1, len(G)))
         view = np.ctypeslib.as_array(G)
@@ -552,7 +575,7 @@ def run(
         try:
             for k in range(steps + 1):
                 exchange(k)
-                if solver is not None:
+                for solver in solvers:  # in topological order
                     solver.solve(k * h)
                     exchange(k)  # the consistent loop values to every component downstream
                 rows[k] = view

@@ -20,7 +20,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from .system import LOOP_SOLVERS, ComponentSpec, Connection, System, SystemError_
+from .system import System, SystemError_, parse_system
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -136,53 +136,53 @@ def read_ssd(path: str | Path) -> System:
             co = ann.find("Cosimulation")
             if co is not None:
                 settings.update({k: v for k, v in co.attrib.items() if k in settings})
-    every = dict(item.split(":") for item in settings["every"].split()) if settings["every"] else {}
-    comps = {}
+    every: dict[str, object] = {}
+    for item in settings["every"].split():
+        cname, _, k = item.partition(":")
+        every[cname] = _number(k, int)
+    # the same document as the compact YAML form, validated by the same code (names, numbers, connections)
+    doc: dict[str, object] = {"name": name, "description": root.get("description", "")}
+    components: dict[str, dict] = {}
     for el in sys_el.iter(_q(SSD, "Component")):
         cname = el.get("name", "")
         src = el.get("source")
         if not src:
             raise SystemError_(source, f"Component {cname}", "a 'source' FMU")
-        params = {}
+        if cname in components:
+            raise SystemError_(source, f"Component {cname}", "unique component names", "a duplicate")
+        params: dict[str, object] = {}
         for p in el.iter(_q(SSV, "Parameter")):
             real = p.find(_q(SSV, "Real"))
             if real is None or real.get("value") is None:
                 raise SystemError_(source, f"Component {cname} parameter {p.get('name')}", "an ssv:Real value")
-            params[p.get("name", "")] = float(real.get("value"))
-        fmu = (path.parent / src).resolve()
-        if not fmu.is_file():
-            raise SystemError_(source, f"Component {cname}.source", "an existing .fmu file", str(fmu))
-        comps[cname] = ComponentSpec(cname, fmu, params, int(every.get(cname, 1)))
-    conns = tuple(
-        Connection(
-            c.get("startElement", ""), c.get("startConnector", ""), c.get("endElement", ""), c.get("endConnector", "")
-        )
+            params[p.get("name", "")] = _number(real.get("value"), float)
+        components[cname] = {"fmu": src, "parameters": params, "every": every.pop(cname, 1)}
+    if every:
+        raise SystemError_(source, "Annotation every", "declared components", ", ".join(every))
+    doc["components"] = components
+    doc["connections"] = [
+        [
+            f"{c.get('startElement', '')}.{c.get('startConnector', '')}",
+            f"{c.get('endElement', '')}.{c.get('endConnector', '')}",
+        ]
         for c in sys_el.iter(_q(SSD, "Connection"))
-    )
-    for c in conns:
-        for comp in (c.src, c.dst):
-            if comp not in comps:
-                raise SystemError_(source, f"Connection {c}", "declared components", comp)
-    if settings["loopSolver"] not in LOOP_SOLVERS:
-        raise SystemError_(source, "Annotation loopSolver", " or ".join(LOOP_SOLVERS), settings["loopSolver"])
-    for r in settings["record"].split():
-        if r.split(".", 1)[0] not in comps or "." not in r:
-            raise SystemError_(source, "Annotation record", "'component.variable' of declared components", r)
+    ]
     exp = root.find(_q(SSD, "DefaultExperiment"))
-    stop = float(exp.get("stopTime")) if exp is not None and exp.get("stopTime") else None
-    if settings["stepSize"] is None or stop is None:
+    if settings["stepSize"] is None or exp is None or exp.get("stopTime") is None:
         raise SystemError_(source, "DefaultExperiment/Annotation", "a stop time and an org.teleop-fmi.cosim stepSize")
-    return System(
-        name,
-        comps,
-        conns,
-        float(settings["stepSize"]),
-        stop,
-        settings["algorithm"],
-        float(settings["loopTolerance"]),
-        int(settings["loopIterations"]),
-        source,
-        tuple(settings["record"].split()),
-        loop_solver=settings["loopSolver"],
-        description=root.get("description", ""),
-    )
+    doc["step"] = _number(settings["stepSize"], float)
+    doc["stop_time"] = _number(exp.get("stopTime"), float)
+    doc["algorithm"] = settings["algorithm"]
+    doc["loop_tolerance"] = _number(settings["loopTolerance"], float)
+    doc["loop_iterations"] = _number(settings["loopIterations"], int)
+    doc["loop_solver"] = settings["loopSolver"]
+    doc["record"] = settings["record"].split()
+    return parse_system(doc, source, path.parent)
+
+
+def _number(text: str | None, kind: type) -> object:
+    """``text`` as an int/float, or the text itself (which the validators then reject with its value)."""
+    try:
+        return kind(text)
+    except (TypeError, ValueError):
+        return text

@@ -172,7 +172,7 @@ def parse_system(doc: object, source: str, base: Path) -> System:
     if dup:
         t = sorted(dup)[0]
         raise SystemError_(source, "connections", "each input fed by one output only", f"{t[0]}.{t[1]} twice")
-    tol = float(doc.get("loop_tolerance", 1e-10))
+    tol = _positive(doc.get("loop_tolerance", 1e-10), source, "loop_tolerance")
     iters = doc.get("loop_iterations", 0)
     if isinstance(iters, bool) or not isinstance(iters, int) or iters < 0:
         raise SystemError_(source, "loop_iterations", "a non-negative integer", repr(iters))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -302,3 +303,104 @@ except Exception as exc:
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "[ERROR]" in out.stdout and "refused:" in out.stdout, out.stdout
+
+
+def test_two_loops_in_series_through_a_feedthrough_component(fmus, tmp_path):
+    """Loop {a, b} -> m -> loop {c, d} (PD FMUs, tau = Kp (q_d - q)): each loop is solved in topological order
+    and m passes the solved value on, so the second loop sees it at the same communication point.  Exact:
+    a.tau = 0.05 / 0.75, m.tau = -Kp a.tau, c.tau = Kp m.tau / (1 - Kp^2)."""
+    p = {"Kp[1]": 0.5, "Kd[1]": 0.0}
+    doc = {
+        "name": "series",
+        "step": 1e-3,
+        "stop_time": 0.005,
+        "loop_iterations": 5,
+        # file order against the data flow: the ordering must come from the graph
+        "components": {k: {"fmu": str(fmus["pd"]), "parameters": dict(p)} for k in ("d", "c", "m", "b", "a")},
+        "connections": [
+            ["a.tau[1]", "b.q[1]"],
+            ["b.tau[1]", "a.q[1]"],
+            ["a.tau[1]", "m.q[1]"],
+            ["m.tau[1]", "c.q_d[1]"],
+            ["c.tau[1]", "d.q[1]"],
+            ["d.tau[1]", "c.q[1]"],
+        ],
+    }
+    doc["components"]["a"]["parameters"]["q_d[1]"] = 0.1
+    path = tmp_path / "series.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    r = cosim.run(cosim.load_system(path))
+    a = 0.05 / 0.75
+    np.testing.assert_allclose(r["a.tau[1]"], a, rtol=1e-9)
+    np.testing.assert_allclose(r["m.tau[1]"], -0.5 * a, rtol=1e-9)
+    np.testing.assert_allclose(r["c.tau[1]"], 0.5 * (-0.5 * a) / 0.75, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "attribute,value,field",
+    [
+        ('every=""', 'every="controller:0"', "components.controller.every"),
+        ('every=""', 'every="controller:x"', "components.controller.every"),
+        ('every=""', 'every="nobody:2"', "Annotation every"),
+        ('stepSize="0.001"', 'stepSize="0"', "step"),
+        ('loopIterations="0"', 'loopIterations="-1"', "loop_iterations"),
+        ('loopTolerance="1e-10"', 'loopTolerance="-1.0"', "loop_tolerance"),
+        ('algorithm="gauss-seidel"', 'algorithm="simultaneous"', "algorithm"),
+        ('name="loop"', 'name="../../escape"', "name"),
+    ],
+)
+def test_bad_ssd_values_are_one_line_errors(fmus, tmp_path, attribute, value, field):
+    """An .ssd goes through the same validation as the YAML form (regression: tracebacks, a zero division and a
+    system name that wrote outside --out)."""
+    from cosim.ssp import write_ssd
+
+    ssd = write_ssd(loop_system(fmus, tmp_path), tmp_path / "loop.ssd")
+    text = ssd.read_text()
+    assert attribute in text, attribute
+    ssd.write_text(text.replace(attribute, value, 1))
+    out = subprocess.run(
+        [sys.executable, "-m", "cosim", "run", str(ssd), "--out", str(tmp_path / "out"), "--quiet"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(ssd) in lines[0] and f": {field}: expected" in lines[0], out.stderr
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_bad_components_and_outputs_are_one_line_errors(fmus, tmp_path):
+    system = loop_system(fmus, tmp_path)
+    path = tmp_path / "system.yaml"
+    doc = yaml.safe_load(path.read_text())
+
+    scratch = tmp_path / "scratch"  # the child's TMPDIR: where fmpy unpacks FMUs
+    scratch.mkdir()
+
+    def run_cli(doc, out="out"):
+        path.write_text(yaml.safe_dump(doc))
+        return subprocess.run(
+            [sys.executable, "-m", "cosim", "run", str(path), "--out", str(tmp_path / out), "--quiet"],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "TMPDIR": str(scratch)},
+        )
+
+    bad = yaml.safe_load(yaml.safe_dump(doc))
+    bad["components"]["plant"]["parameters"]["no_such[1]"] = 1.0
+    r = run_cli(bad)
+    assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+    assert "plant" in r.stderr and "parameters.no_such[1]: no such variable" in r.stderr
+    bad["components"]["plant"]["parameters"] = {"q[1]": 1.0}  # an output
+    r = run_cli(bad)
+    assert r.returncode == 1 and "parameters.q[1]: expected a parameter or an input, got a output" in r.stderr
+    junk = tmp_path / "junk.fmu"
+    junk.write_text("not a zip")
+    bad["components"]["plant"] = {"fmu": str(junk)}
+    r = run_cli(bad)
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "not a readable FMU" in r.stderr, r.stderr
+    assert list(scratch.iterdir()) == []  # nothing unpacked is left behind
+    (tmp_path / "blocker").write_text("a file")
+    r = run_cli(doc, out="blocker/sub")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--out: expected a writable path" in r.stderr
+    assert system.name == "loop"
