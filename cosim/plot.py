@@ -34,7 +34,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .results import atomic_write
+from .results import atomic_write, column_of, variable
 
 _INDEX = r"(\[\d+\])?"
 
@@ -78,16 +78,8 @@ PANEL_RULES: tuple[tuple[str, str, re.Pattern[str]], ...] = (
 )
 
 
-def variable(name: str) -> str:
-    """The variable part of ``component.variable`` (the whole name if it has no dot)."""
-    return name.split(".", 1)[1] if "." in name else name
-
-
 def _first(series: Series, var: str) -> int | None:
-    for k, name in enumerate(series.names):
-        if variable(name) == var:
-            return k
-    return None
+    return column_of(series.names, var)
 
 
 def _derived_tracking(series: Series) -> list[Curve]:

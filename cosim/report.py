@@ -33,7 +33,7 @@ import yaml
 
 from .master import CosimError, Result, run
 from .metrics import transparency
-from .results import atomic_write, write_csv, write_npz
+from .results import atomic_write, column_of, write_csv, write_npz
 from .system import System, SystemError_, load_system
 
 WINDOWS = 10  # Eq. (67) windows per run; "last 10 %" is the last window
@@ -122,10 +122,7 @@ def missing_fmus(path: Path) -> list[str]:
 
 
 def _first(result: Result, var: str) -> int | None:
-    for k, name in enumerate(result.names):
-        if name.split(".", 1)[-1] == var:
-            return k
-    return None
+    return column_of(result.names, var)
 
 
 def _transparency(result: Result) -> TransparencyRow | None:

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .master import Result
+from .system import SystemError_
 
 
 def atomic_write(path: Path, write: Callable[[str], None]) -> None:
@@ -57,14 +58,21 @@ def write_npz(result: Result, path: str | Path) -> Path:
     return path
 
 
-class ResultFileError(ValueError):
+class ResultFileError(SystemError_):
     """A result file cannot be read (one line: file, field, expectation)."""
 
-    def __init__(self, source: str | Path, field_: str, expected: str, got: str | None = None):
-        msg = f"{source}: {field_}: expected {expected}"
-        if got is not None:
-            msg += f", got {got}"
-        super().__init__(msg)
+
+def variable(name: str) -> str:
+    """The variable part of ``component.variable`` (the whole name if it has no dot)."""
+    return name.split(".", 1)[1] if "." in name else name
+
+
+def column_of(names: list[str], var: str) -> int | None:
+    """Index of the first column whose variable part is ``var`` (None if there is none)."""
+    for k, name in enumerate(names):
+        if variable(name) == var:
+            return k
+    return None
 
 
 @dataclass(frozen=True)

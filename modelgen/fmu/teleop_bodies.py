@@ -50,7 +50,8 @@ Four robot-independent components, each its own co-simulation FMU (FMI 2.0 and 3
     as depending directly on ``tau`` and the external force.  The inertial couplings operator ↔ master (a_m →
     F_h → a_m) and slave ↔ environment (a_s → F_e → a_s) then are algebraic loops in the ModelStructure,
     which the co-simulation master solves at every communication point (``loop_iterations`` with the Newton
-    solver: the loop is linear, one iteration, whatever the mass ratio), instead of the explicit coupling
+    solver: the coupling itself is linear, one Newton update whatever the mass ratio; nonlinear controller
+    terms in the loop take a few), instead of the explicit coupling
     described next.
 
 Co-simulation note (the loops through the accelerations).  With the master (slave) free of feedthrough, a
