@@ -1,42 +1,51 @@
 # Scenario (c), Design II for unparametrizable variations (Eqs. 102-108, Theorem 7): the controller's
 # parametrization theta(t) = Y_0(t) theta_0 uses its own frequencies (omega_M 2 pi, omega_B pi, omega_K 3 pi),
 # which are not the environment's, so Delta_theta, Delta_psi != 0; sigma-modification with
-# M_1 = 1200 (> |theta_0| of the environment, 1171) and M_2 = 0.1 (> |psi_0| = M1 = 0.03).
+# M_1 = 1200 (> |theta_0| of the environment, 1171) and M_2 = 0.4 (> |psi_0| = M1 = 0.3, twice the nominal 0.2).
+# The estimates start at the nominal theta_0 = [2.5, 0.2, 25, 5, 1000, 300], psi_0 = 0.2.
 # Claim: all signals and estimates bounded; the mean errors shrink as K_D grows (Eqs. 111-112).
+# The accelerations couple master, slave controller, slave and environment (a_m -> tau_s -> a_s -> F_e -> a_m):
+# teleop_slave_ft outputs the acceleration of the current state under the current inputs (direct feedthrough)
+# and the master solves that algebraic loop at every communication point (Newton, loop_iterations; at most 5
+# updates per step measured), so the environment has its realistic mass (M0 = 0.5 kg, the FMU default and the
+# controllers' nominal value; the explicit coupling of teleop_slave, per-step gain (M_e/M_h)(theta_hat_1/M_s),
+# forced 0.05 kg).
+# Gamma_theta[1..2] are the defaults 1e3 again: the explicit coupling needed 10 (with 1e3 the mass estimate drifted
+# to 7.5 kg within 7 s, where its loop gain reached 1 and the co-simulation diverged).  With the solved loop the
+# drift is harmless to the co-simulation but real: with a single-frequency operator the regressor columns vd and
+# x_s are nearly collinear and the mass estimate (true 2.5 kg) absorbs part of the stiffness mismatch; it rises
+# to 9.0 / 6.2 / 4.0 kg within 10 s for K_D = 25 / 100 / 400 (still rising, slower, at 60 s: 15.6 / 9.7 kg;
+# sigma_theta acts on |theta_hat0| ~ 1100, so it hardly restrains it), and converges in the step at first order
+# (h vs h/4: 1.0e-2 kg, h/2 vs h/4: 3.5e-3 kg), i.e. it belongs to the law.
 # Measured (tests/test_scenario_c.py), mean squares over the second half [5, 10] s (Eq. 67):
-#   K_D =  25: e^2 3.8e-7 m^2, (v_s - v_m)^2 4.4e-5 m^2/s^2   (sigma_theta > 0 1.6 % of the time,
-#   K_D = 100: e^2 8.9e-8,     (v_s - v_m)^2 1.0e-5             |theta_hat0| <= 1225; sigma_psi > 0
-#   K_D = 400: e^2 9.2e-9,     (v_s - v_m)^2 1.1e-6             36-71 % of the time)
-# (ratio 400/25: 0.024 and 0.024); halving the macro step changes the mean squares by < 0.3 %.
-# Gamma_theta[1..2] = 10 (not the default 1e3): with a single-frequency operator the regressor columns
-# vd and x_s are nearly collinear and the mass estimate absorbs part of the stiffness mismatch; with 1e3 it
-# drifts to 7.5 kg within 7 s, where the explicit acceleration loop gain (M_e/M_h)(theta_hat_1/M_s) reaches
-# 1 and the co-simulation diverges (a limit of the explicit coupling, not of the law).  With 10 it stays
-# within [2.05, 2.17] kg.
+#   K_D =  25: e^2 1.3e-7 m^2, (v_s - v_m)^2 1.3e-5 m^2/s^2   (sigma_theta > 0 1.7 % of the time,
+#   K_D = 100: e^2 4.9e-8,     (v_s - v_m)^2 5.3e-6             |theta_hat0| <= 1225; sigma_psi > 0
+#   K_D = 400: e^2 7.5e-9,     (v_s - v_m)^2 8.2e-7             14-33 % of the time)
+# (ratio 400/25: 0.059 and 0.062; with Gamma_theta[1..2] = 10 instead: 3.9e-7/4.4e-5, 8.9e-8/1.0e-5,
+# 9.2e-9/1.1e-6, ratio 0.024: the drifting mass estimate lowers the errors at small K_D); the mean squares at
+# h = 1 ms are within 1.4 % of those at 0.25 ms.  |F_h - F_e| <= 1.2e-9 N (loop_tolerance 1e-10).
+# Wall time 0.65 s for the 10 s (0.07 s with the explicit coupling), about 7.1 loop evaluations per step.
 # Build the FMUs first: `modelgen generate-teleop --fmi 2` (writes generated/teleop/*.fmu).
-# Operator (sine, Eq. 60) -> master with the force design (Eq. 72, F_h = F_e exactly) -> slave controller
+# Operator (sine, Eq. 60) -> master with the force design (Eq. 72, F_h = F_e) -> slave controller
 # -> slave (Eq. 57) -> smooth time-varying environment (Eq. 83: M_e = M0 + M1 sin(omega_M t), ...).
-# Environment mass M0 = 0.05 kg: the accelerations couple master, slave controller and environment through
-# the slave FMU's one-step-held a_s; that explicit loop has the per-step gain (M_e/M_h)(theta_hat_1/M_s),
-# at most about 0.3 here (M_e <= 0.08 kg, theta_hat_1 <= 2.6 kg), well below 1 (see README, scenario (a)).
 name: teleop_c_unparam
 step: 0.001
 stop_time: 10.0
+loop_iterations: 10
 components:
   operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
                  parameters: {amplitude: 5.0, frequency: 0.5}}
   master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
   controller:   {fmu: ../../generated/teleop/teleop_unparam_tv_slave.fmu,
-                 parameters: {KD: 100.0, M1_bound: 1200.0, M2_bound: 0.1,
-                              "Gamma_theta[1]": 10.0, "Gamma_theta[2]": 10.0,
-                              "theta0_init[1]": 2.05, "theta0_init[2]": 0.02, "theta0_init[3]": 25.0,
+                 parameters: {KD: 100.0, M1_bound: 1200.0, M2_bound: 0.4,
+                              "theta0_init[1]": 2.5, "theta0_init[2]": 0.2, "theta0_init[3]": 25.0,
                               "theta0_init[4]": 5.0, "theta0_init[5]": 1000.0, "theta0_init[6]": 300.0,
-                              psi0_init: 0.02}}
-  slave:        {fmu: ../../generated/teleop/teleop_slave.fmu}
-  # the TRUE environment differs from the controller's model (M1 0.02, omega_M 2 pi, B1 5, omega_B pi,
-  # K0 1000, K1 300, omega_K 3 pi): bounded disturbances Delta_theta, Delta_M (Eqs. 88-89, 102-103)
+                              psi0_init: 0.2}}
+  slave:        {fmu: ../../generated/teleop/teleop_slave_ft.fmu}
+  # the TRUE environment differs from the controller's model (M0 0.5, M1 0.2, omega_M 2 pi, B0 20, B1 5,
+  # omega_B pi, K0 1000, K1 300, omega_K 3 pi): bounded disturbances Delta_theta, Delta_M (Eqs. 88-89, 102-103)
   environment:  {fmu: ../../generated/teleop/teleop_environment_smooth.fmu,
-                 parameters: {M0: 0.05, M1: 0.03, omega_M: 3.0, B1: 8.0, omega_B: 5.0,
+                 parameters: {M0: 0.5, M1: 0.3, omega_M: 3.0, B1: 8.0, omega_B: 5.0,
                               K0: 1100.0, K1: 400.0, omega_K: 11.0}}
 connections:
   - ["operator.F_h_star", "master.F_h_star"]
