@@ -98,7 +98,7 @@ def _bodies(doc: dict) -> dict:
 
 def _pd(doc: dict) -> tuple[float, float]:
     """(Kd, Kp) of the force-reflection slave controller tau_s = Kd (v_m(t-T) - v_s) + Kp (x_m(t-T) - x_s)."""
-    g = _p(doc, "slave_ctrl")
+    g = _p(doc, "tracker")
     assert (g["C1_v"], g["C1_x"]) == (g["Kv_s"], g["Kx_s"])  # C_1 = C_s: tracking of the delayed master
     return g["Kv_s"], g["Kx_s"]
 
@@ -171,7 +171,7 @@ def test_delayed_roots_and_wave_loop_closed_forms():
 def _force_reflection_analysis(doc: dict) -> dict:
     d = _bodies(doc)
     Kd, Kp = _pd(doc)
-    Kf = _p(doc, "master_ctrl")["C2"]
+    Kf = _p(doc, "feedback")["C2"]
     return direct_force_reflection_loop(d["Zm"], d["Zs"], d["Zh"], d["Ze"], Kf, impedance(0.0, Kd, Kp))
 
 
@@ -203,7 +203,7 @@ def test_force_reflection_is_unstable_at_T_as_predicted(fmus, tmp_path):
     #   F = K_h x_m + K_f F_e,  F_e = K_e x_s = K_p (x_m - x_s)
     r0 = _run(fmus, tmp_path, doc, {"channel": {"delay": 0.0}})
     assert delayed_characteristic_roots(L, 0.0)[0].real < 0
-    Kf = _p(doc, "master_ctrl")["C2"]
+    Kf = _p(doc, "feedback")["C2"]
     Fe = d["F"] / (Kf + d["K_h"] * (1 / d["K_e"] + 1 / Kp))
     late = r0.time >= 4.0
     assert np.abs(r0["environment.F_e"][late] - Fe).max() < 1e-6 * Fe
@@ -248,8 +248,8 @@ def _wave_design(doc: dict, fr_doc: dict) -> dict:
     x_c exactly with u_s, v_s held, so x_c = φ Σ h (v_sd − v_s) over the sampled v_sd that the channel holds —
     at rest the sampled loop has the compliance 1/Kp + δ instead of 1/Kp (δ ≈ h/(2(b + Kd)) → 0 with h)."""
     Kd, Kp = _pd(fr_doc)
-    ch, g = _p(doc, "channel"), _p(doc, "slave_ctrl")
-    assert Path(doc["components"]["slave_ctrl"]["fmu"]).name == "teleop_wave_slave_pd.fmu"
+    ch, g = _p(doc, "channel"), _p(doc, "tracker")
+    assert Path(doc["components"]["tracker"]["fmu"]).name == "teleop_wave_slave_pd.fmu"
     assert Path(doc["components"]["channel"]["fmu"]).name == "channel_wave_strict.fmu"
     b, T = ch["b"], ch["delay"]
     assert g["b"] == b and (g["Kd"], g["Kp"]) == (Kd, Kp) and g["x_c0"] == 0.0
@@ -285,16 +285,16 @@ def test_wave_variables_stable_passive_with_closed_form_drift(fmus, tmp_path):
     t = r.time
     assert t[1] - t[0] == h
     vm, xm, xs, vs = r["master.v_m"], r["master.x_m"], r["slave.x_s"], r["slave.v_s"]
-    xc, Fs, tau = r["slave_ctrl.x_c"], r["slave_ctrl.F_s"], r["slave_ctrl.tau_s"]
+    xc, Fs, tau = r["tracker.x_c"], r["tracker.F_s"], r["tracker.tau_s"]
     Fmd, vsd = r["channel.F_md[1]"], r["channel.v_sd[1]"]
     # the decoder and the PD law are solved consistently: the channel's own v_sd (from the F_s fed back) equals the
     # controller's, and F_s is the PD law evaluated with it (measured 0 and 2.7e-15 N)
     assert np.array_equal(tau, Fs)
-    assert np.abs(vsd - r["slave_ctrl.v_sd"]).max() < 1e-12 * np.abs(vsd).max()
+    assert np.abs(vsd - r["tracker.v_sd"]).max() < 1e-12 * np.abs(vsd).max()
     assert np.abs(Fs - (Kd * (vsd - vs) + Kp * xc)).max() < 1e-9
     # x_c integrated exactly with u_s, v_s held: x_c = φ Σ h (v_sd − v_s) over the sampled values (4e-17 m)
     assert np.abs(xc - w["phi"] * _left_sum(t, vsd - vs)).max() < 1e-12 * np.abs(xc).max()
-    assert np.abs(r["slave_ctrl.x_sd"] - (xs + xc)).max() == 0.0
+    assert np.abs(r["tracker.x_sd"] - (xs + xc)).max() == 0.0
     # bounded, and the transient decays like the dominant root (measured -2.279 1/s, 7.570 rad/s)
     assert np.abs(xm).max() < 0.03 and np.abs(r["environment.F_e"]).max() < 1.1 * d["F"]
     sigma, omega = _peaks(t, xm - xm[-1], 0.3, 5.0)
@@ -354,11 +354,11 @@ def test_wave_at_zero_delay_is_the_direct_connection(fmus, tmp_path):
         loop_iterations=20,
         loop_tolerance=1e-13,
     )
-    vm, vs, xc, Fs = r["master.v_m"], r["slave.v_s"], r["slave_ctrl.x_c"], r["slave_ctrl.F_s"]
+    vm, vs, xc, Fs = r["master.v_m"], r["slave.v_s"], r["tracker.x_c"], r["tracker.F_s"]
     vscale, Fscale = np.abs(vm).max(), np.abs(Fs).max()
     assert vscale > 1e-2 and Fscale > 1.0
     assert np.abs(r["channel.v_sd[1]"] - vm).max() < 1e-12 * vscale
-    assert np.abs(r["slave_ctrl.v_sd"] - vm).max() < 1e-12 * vscale
+    assert np.abs(r["tracker.v_sd"] - vm).max() < 1e-12 * vscale
     assert np.abs(r["channel.F_md[1]"] - Fs).max() < 1e-12 * Fscale
     assert np.abs(Fs - (Kd * (vm - vs) + Kp * xc)).max() < 1e-12 * Fscale
     assert np.abs(xc - w["phi"] * _left_sum(r.time, vm - vs)).max() < 1e-12 * np.abs(xc).max()

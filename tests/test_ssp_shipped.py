@@ -23,6 +23,12 @@ SYSTEMS = ROOT / "examples" / "systems"
 YAMLS = sorted(SYSTEMS.glob("*.yaml"))
 
 
+def _components(ssd: Path) -> list:
+    from lxml import etree
+
+    return list(etree.parse(str(ssd)).getroot().iter("{*}Component"))
+
+
 def _mirror(tmp_path: Path, yaml_path: Path) -> tuple[Path, Path]:
     """Copy a YAML system and its .ssd into tmp_path/examples/systems, with empty files standing in for the
     FMUs at the same relative places (structure only: the loaders check that the files exist)."""
@@ -68,14 +74,14 @@ def test_shipped_ssd_is_valid_ssp_and_equals_its_yaml(yaml_path, tmp_path):
 
 
 def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch):
-    """FMPy reads the shipped scenario (b) ``.ssd`` (packed as SystemStructure.ssd, byte for byte) and runs it with
-    its own master, a Jacobi scheme that starts the connectors at 0 (and solves no algebraic loops: scenario (b)
-    has none); at t = 0 every output of this system is 0, so it must agree with our Jacobi run to rounding."""
+    """FMPy reads the shipped scenario (d) wave-variable ``.ssd`` (packed as SystemStructure.ssd, byte for byte)
+    and runs it with its own master, a Jacobi scheme that starts the connectors at 0 and solves no algebraic
+    loops (this system has none; the operator starts pushing at 10 ms, so every output is 0 at t = 0): it must
+    agree with our Jacobi run to rounding."""
     import fmpy.ssp.simulation as fs
 
     from modelgen.fmu.build import build_fmu
-    from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
-    from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
+    from modelgen.generate import teleop_components
 
     if shutil.which("gcc") is None:
         pytest.skip("needs gcc")
@@ -83,18 +89,15 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch)
     systems.mkdir(parents=True)
     fmus = tmp_path / "generated" / "teleop"
     fmus.mkdir(parents=True)
-    for name, comp in {
-        "teleop_operator_sine": human_operator_component("sine"),
-        "teleop_master_force_design": master_force_design_component(),
-        "teleop_jumping_slave": teleop_controller_component("jumping"),
-        "teleop_slave": slave_component(),
-        "teleop_environment_jumping": environment_component("jumping"),
-    }.items():
-        build_fmu(comp, 2, fmus / f"{name}.fmu")
-    shipped = SYSTEMS / "teleop_b_jumping.ssd"
+    shipped = SYSTEMS / "teleop_d_wave.ssd"
+    wanted = {Path(c.get("source")).stem for c in _components(shipped)}
+    for comp in teleop_components():
+        if comp.model_identifier in wanted:
+            build_fmu(comp, 2, fmus / f"{comp.model_identifier}.fmu")
+    assert {p.stem for p in fmus.iterdir()} == wanted
     ssd = systems / shipped.name
     shutil.copy(shipped, ssd)
-    ssp = tmp_path / "teleop_b_jumping.ssp"
+    ssp = tmp_path / "teleop_d_wave.ssp"
     with zipfile.ZipFile(ssp, "w") as zf:
         zf.write(ssd, "SystemStructure.ssd")
     real_extract = fs.extract
@@ -123,7 +126,7 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch)
         for binding in comp.parameterBindings:
             for pset in binding.parameterValues:
                 values += [Parameter(name=f"{comp.name}.{p.name}", type="Real", value=p.value) for p in pset.parameters]
-    assert {"operator.amplitude", "controller.t_k[2]", "environment.K_k[3]"} <= {p.name for p in values}
+    assert {"operator.amplitude", "channel.delay", "tracker.Kp"} <= {p.name for p in values}
     assert len(values) == sum(len(c.parameters) for c in cosim.load_system(ssd).components.values())
     h, stop = 1e-3, 0.5
     theirs = fs.simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=ParameterSet(parameters=values))
@@ -133,7 +136,7 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch)
     n = len(theirs)
     assert n == round(stop / h)
     compared = 0
-    for name in ("master.x_m", "master.v_m", "slave.x_s", "slave.v_s", "environment.F_e", "controller.tau_s"):
+    for name in ("master.x_m", "master.v_m", "slave.x_s", "slave.v_s", "environment.F_e", "tracker.tau_s"):
         mine = np.asarray(ours[name])[1 : n + 1]
         assert np.abs(mine).max() > 1e-6, name  # the run does move
         np.testing.assert_allclose(theirs[name], mine, rtol=1e-12, atol=1e-14 * np.abs(mine).max(), err_msg=name)

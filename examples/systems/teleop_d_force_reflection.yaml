@@ -15,22 +15,25 @@
 #   Around the margin: T = 11 ms decays (-0.152 1/s, 25.69 rad/s), T = 12 ms grows (+0.217 1/s, 25.33 rad/s;
 #   exact root 0.0956 1/s: h/2 gives 0.156, Richardson 0.096, so the co-simulation's ZOH costs O(h)).
 #   Step halving at T = 0: max change of x_m 3.7e-5 m (0.3 %), of F_e 0.03 N (0.5 %).
+# The operator starts pushing at t = 10 ms (every output is 0 at t = 0, so importers that start their
+# connectors at 0, like FMPy's SSP simulator, run it exactly).  Component names are not prefixes of one another
+# (FMPy's SSP parameter binding matches names by prefix).
 # Build the FMUs first: `modelgen generate-teleop --fmi 2`.
 name: teleop_d_force_reflection
 step: 0.001
 stop_time: 5.0
 components:
   operator:     {fmu: ../../generated/teleop/teleop_operator_step.fmu,
-                 parameters: {amplitude: 5.0, t_start: 0.0, M_h: 0.3, B_h: 10.0, K_h: 100.0}}
+                 parameters: {amplitude: 5.0, t_start: 0.01, M_h: 0.3, B_h: 10.0, K_h: 100.0}}
   master:       {fmu: ../../generated/teleop/teleop_master.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
   # tau_m = -C2 F_e(t - T) with C2 = K_f = 1 (the four-channel law with every other gain zero)
-  master_ctrl:  {fmu: ../../generated/teleop/teleop_four_channel.fmu,
+  feedback:  {fmu: ../../generated/teleop/teleop_four_channel.fmu,
                  parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 0.0, Kx_s: 0.0, C1_a: 0.0, C1_v: 0.0, C1_x: 0.0,
                               C2: 1.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
   # forward: x_m, v_m; backward: F_e (signal 2 unused); T = 0.1 s each way
   channel:      {fmu: ../../generated/teleop/channel_delay.fmu, parameters: {delay: 0.1}}
   # tau_s = Kd (v_m(t - T) - v_s) + Kp (x_m(t - T) - x_s): C_s = C_1 = Kd + Kp/s, every other gain zero
-  slave_ctrl:   {fmu: ../../generated/teleop/teleop_four_channel.fmu,
+  tracker:   {fmu: ../../generated/teleop/teleop_four_channel.fmu,
                  parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 50.0, Kx_s: 500.0, C1_a: 0.0, C1_v: 50.0, C1_x: 500.0,
                               C2: 0.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
   slave:        {fmu: ../../generated/teleop/teleop_slave.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
@@ -42,16 +45,16 @@ connections:
   - ["master.v_m", "operator.v_m"]
   - ["master.a_m", "operator.a_m"]
   - ["operator.F_h", "master.F_h"]
-  - ["master_ctrl.tau_m", "master.tau_m"]
-  - ["channel.bwd_out[1]", "master_ctrl.F_e"]
+  - ["feedback.tau_m", "master.tau_m"]
+  - ["channel.bwd_out[1]", "feedback.F_e"]
   - ["master.x_m", "channel.fwd_in[1]"]
   - ["master.v_m", "channel.fwd_in[2]"]
   - ["environment.F_e", "channel.bwd_in[1]"]
-  - ["channel.fwd_out[1]", "slave_ctrl.x_m"]
-  - ["channel.fwd_out[2]", "slave_ctrl.v_m"]
-  - ["slave.x_s", "slave_ctrl.x_s"]
-  - ["slave.v_s", "slave_ctrl.v_s"]
-  - ["slave_ctrl.tau_s", "slave.tau_s"]
+  - ["channel.fwd_out[1]", "tracker.x_m"]
+  - ["channel.fwd_out[2]", "tracker.v_m"]
+  - ["slave.x_s", "tracker.x_s"]
+  - ["slave.v_s", "tracker.v_s"]
+  - ["tracker.tau_s", "slave.tau_s"]
   - ["slave.x_s", "environment.x_s"]
   - ["slave.v_s", "environment.v_s"]
   - ["slave.a_s", "environment.a_s"]

@@ -25,19 +25,22 @@
 #   (phi = (1 - e^{-ch})/(ch), c = Kp/(b + Kd): x_c = phi sum h (v_sd - v_s) over the samples the channel holds),
 #   which predicts the measured F_e (-3.3e-4 relative) and drift (+0.22 %) to 1e-10; both halve with h.
 #   Step halving: max change of x_m 2.2e-5 m (0.10 %), of F_e 0.012 N (0.24 %).
+# The operator starts pushing at t = 10 ms (every output is 0 at t = 0, so importers that start their
+# connectors at 0, like FMPy's SSP simulator, run it exactly).  Component names are not prefixes of one another
+# (FMPy's SSP parameter binding matches names by prefix).
 # Build the FMUs first: `modelgen generate-teleop --fmi 2`.
 name: teleop_d_wave
 step: 0.001
 stop_time: 10.0
 components:
   operator:     {fmu: ../../generated/teleop/teleop_operator_step.fmu,
-                 parameters: {amplitude: 5.0, t_start: 0.0, M_h: 0.3, B_h: 10.0, K_h: 100.0}}
+                 parameters: {amplitude: 5.0, t_start: 0.01, M_h: 0.3, B_h: 10.0, K_h: 100.0}}
   master:       {fmu: ../../generated/teleop/teleop_master.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
-  master_ctrl:  {fmu: ../../generated/teleop/teleop_four_channel.fmu,
+  feedback:  {fmu: ../../generated/teleop/teleop_four_channel.fmu,
                  parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 0.0, Kx_s: 0.0, C1_a: 0.0, C1_v: 0.0, C1_x: 0.0,
                               C2: 1.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
   channel:      {fmu: ../../generated/teleop/channel_wave_strict.fmu, parameters: {delay: 0.1, b: 50.0}}
-  slave_ctrl:   {fmu: ../../generated/teleop/teleop_wave_slave_pd.fmu,
+  tracker:   {fmu: ../../generated/teleop/teleop_wave_slave_pd.fmu,
                  parameters: {b: 50.0, Kd: 50.0, Kp: 500.0, x_c0: 0.0}}
   slave:        {fmu: ../../generated/teleop/teleop_slave.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
   environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu,
@@ -47,17 +50,17 @@ connections:
   - ["master.v_m", "operator.v_m"]
   - ["master.a_m", "operator.a_m"]
   - ["operator.F_h", "master.F_h"]
-  - ["master_ctrl.tau_m", "master.tau_m"]
-  - ["channel.F_md[1]", "master_ctrl.F_e"]
+  - ["feedback.tau_m", "master.tau_m"]
+  - ["channel.F_md[1]", "feedback.F_e"]
   - ["master.v_m", "channel.v_m[1]"]
-  - ["channel.u_s[1]", "slave_ctrl.u_s"]
-  - ["slave.x_s", "slave_ctrl.x_s"]
-  - ["slave.v_s", "slave_ctrl.v_s"]
-  - ["slave_ctrl.F_s", "channel.F_s[1]"]
-  - ["slave_ctrl.tau_s", "slave.tau_s"]
+  - ["channel.u_s[1]", "tracker.u_s"]
+  - ["slave.x_s", "tracker.x_s"]
+  - ["slave.v_s", "tracker.v_s"]
+  - ["tracker.F_s", "channel.F_s[1]"]
+  - ["tracker.tau_s", "slave.tau_s"]
   - ["slave.x_s", "environment.x_s"]
   - ["slave.v_s", "environment.v_s"]
   - ["slave.a_s", "environment.a_s"]
   - ["environment.F_e", "slave.F_e"]
-record: ["operator.F_h_star", "channel.v_sd[1]", "channel.u_m[1]", "channel.w_s[1]", "channel.w_m[1]", "slave_ctrl.v_sd",
-         "slave_ctrl.x_c", "slave_ctrl.x_sd"]
+record: ["operator.F_h_star", "channel.v_sd[1]", "channel.u_m[1]", "channel.w_s[1]", "channel.w_m[1]", "tracker.v_sd",
+         "tracker.x_c", "tracker.x_sd"]
