@@ -342,10 +342,11 @@ class LoopSolver:
     components' outputs and maps them to the inputs.  Loops are solved in topological order, each followed by
     an exchange so that the components between two loops pass on consistent values.
 
-    ``newton``: Newton's method on r(u) = g(u) − u with a forward-difference Jacobian ∂g/∂u, kept between
-    updates and steps (chord iterations) and computed anew whenever an update did not shrink the residual a
-    hundredfold — a linear loop is solved by one update whatever its gain (the inertial couplings of Eqs. 56/60
-    and 57/61); nonlinear ones (the K_D s‖Y‖² terms of Eqs. 90/104) take a few.  ``fixed-point``: repeated
+    ``newton``: a quasi-Newton method on r(u) = g(u) − u: a forward-difference Jacobian, kept between updates
+    and steps and corrected by Broyden's rank-one update after every update, computed anew when an update did
+    not halve the residual or the observed rate would not reach the tolerance within the remaining updates — a
+    linear loop is solved by one update whatever its gain (the inertial couplings of Eqs. 56/60 and 57/61);
+    nonlinear ones (the K_D s‖Y‖² terms of Eqs. 90/104) take a few.  ``fixed-point``: repeated
     sweeps u ← g(u), which converge only if the loop gain is below one.  Either way, a loop not solved to
     ``loop_tolerance`` (max |g(u) − u|) within ``loop_iterations`` updates stops the run.
     """
@@ -356,33 +357,43 @@ class LoopSolver:
         for n in self.members:
             if insts[n].spec.every != 1:
                 raise CosimError(f"{n}: a member of an algebraic loop must step every macro step (every: 1)")
-        self.calls = [(n, sets[n], gets[n]) for n in self.members]
         self.u_index = np.array([sets[c.dst].offset + into[c.dst].index(c) for c in conns], dtype=int)
         self.g_index = np.array([gets[c.src].offset + gets[c.src].names.index(c.src_var) for c in conns], dtype=int)
         self.S, self.G = np.ctypeslib.as_array(S), np.ctypeslib.as_array(G)
         self.labels = [str(c) for c in conns]
-        self.inverse: np.ndarray | None = None  # (I − ∂g/∂u)⁻¹ of the last refresh
+        self.inverse: np.ndarray | None = None  # ≈ (∂r/∂u)⁻¹, r(u) = g(u) − u: refreshed, then Broyden-updated
         self.evaluations = 0
+        # the set/get calls of one evaluation as straight-line code (integer names and repr() literals only)
+        ns: dict[str, object] = {"cell": cell, "FMICallException": FMICallException}
+        code = ["def evaluate():"]
+        for i, n in enumerate(self.members):
+            for kind, batch, fn in (("set", sets[n], sets[n]._set), ("get", gets[n], gets[n]._get)):
+                if batch.n:
+                    ns[f"F{kind}{i}"], ns[f"A{kind}{i}"] = fn, batch._args
+                    code.append(f"    st = F{kind}{i}(*A{kind}{i})")
+                    code.append(f"    if st > 1: cell['who'] = {n!r}; raise FMICallException({kind!r}, st)")
+        code.append("    return None")
+        exec(compile("\n".join(code), "<cosim loop>", "exec"), ns)
+        self._evaluate = ns["evaluate"]
 
-    def g(self, u: np.ndarray) -> np.ndarray:
+    def residual(self, u: np.ndarray) -> np.ndarray:
+        """r(u) = g(u) − u: set the loop inputs to u, evaluate the members, map their outputs to the inputs."""
         self.S[self.u_index] = u
-        for name, s, g in self.calls:
-            self.cell["who"] = name
-            s.set()
-            g.get()
+        self._evaluate()
         self.evaluations += 1
-        return self.G[self.g_index].copy()
+        return self.G[self.g_index] - u
 
-    def _refresh(self, u: np.ndarray, gu: np.ndarray) -> None:
+    def _refresh(self, u: np.ndarray, r: np.ndarray) -> None:
+        """Forward-difference Jacobian of r at u (n more evaluations), inverted."""
         n = len(u)
         jac = np.empty((n, n))
         for j in range(n):
             du = 1e-6 * max(1.0, abs(u[j]))
             up = u.copy()
             up[j] += du
-            jac[:, j] = (self.g(up) - gu) / du
+            jac[:, j] = (self.residual(up) - r) / du
         try:
-            self.inverse = np.linalg.inv(np.eye(n) - jac)
+            self.inverse = np.linalg.inv(jac)
         except np.linalg.LinAlgError:
             raise CosimError(
                 "algebraic loop is singular (I - dg/du not invertible): " + "; ".join(self.labels)
@@ -390,8 +401,8 @@ class LoopSolver:
 
     def solve(self, t: float) -> None:
         u = self.S[self.u_index].copy()
-        gu = self.g(u)
-        change = float(np.abs(gu - u).max(initial=0.0))
+        r = self.residual(u)
+        change = float(np.abs(r).max(initial=0.0))
         previous = np.inf
         updates = 0
         while change > self.tolerance:
@@ -402,14 +413,26 @@ class LoopSolver:
                     "loop: " + "; ".join(self.labels)
                 )
             if self.method == "fixed-point":
-                u = gu
+                u = u + r
+                previous, r = change, self.residual(u)
             else:
-                if self.inverse is None or change > 0.01 * previous:
-                    self._refresh(u, gu)
-                u = u + self.inverse @ (gu - u)
-            previous = change
-            gu = self.g(u)
-            change = float(np.abs(gu - u).max(initial=0.0))
+                # a fresh Jacobian when none is known, when the last update did not at least halve the residual,
+                # or when the observed rate would not reach the tolerance within the remaining updates
+                rate = change / previous
+                left = self.iterations - updates
+                if self.inverse is None or rate > 0.5 or change * rate ** max(left - 1, 0) > self.tolerance:
+                    self._refresh(u, r)
+                step = -self.inverse @ r
+                u = u + step
+                r_new = self.residual(u)
+                # Broyden's ("good") update of the inverse Jacobian: keeps it current as the loop changes in time
+                y = r_new - r
+                hy = self.inverse @ y
+                denominator = float(step @ hy)
+                if denominator != 0.0 and np.isfinite(denominator):
+                    self.inverse += np.outer(step - hy, step @ self.inverse) / denominator
+                previous, r = change, r_new
+            change = float(np.abs(r).max(initial=0.0))
             updates += 1
         self.S[self.u_index] = u
         self.cell["who"] = None
