@@ -48,7 +48,7 @@ def system_file(tmp_path_factory):
     for spec in doc["components"].values():
         spec["fmu"] = str(out / Path(spec["fmu"]).name)
     path = out / "teleop_a.yaml"
-    path.write_text(yaml.safe_dump(doc))
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
     return path, doc
 
 
@@ -60,7 +60,7 @@ def test_asymptotic_weak_transparency(system_file):
     dF = np.abs(r["operator.F_h"] - r["environment.F_e"])
     dv = np.abs(r["slave.v_s"] - r["master.v_m"])
     V = r["controller.V"]
-    assert dF.max() < 1e-10  # measured 5.6e-17
+    assert dF.max() < 1e-9  # measured 3.2e-11: the loop tolerance (1e-10) sets it
     vmax = np.abs(r["master.v_m"]).max()
     # measured: max |v_s − v_m| 2.6e-3 on [0, 0.5) s, 2.2e-4 on [8, 10] s (1.2 % of max |v_m|)
     assert dv[t >= 8.0].max() < 0.15 * dv[t < 0.5].max()
@@ -115,7 +115,7 @@ def monolithic(doc: dict, T: float, Me: float | None = None) -> np.ndarray:
 
 
 def _cosim_final(doc: dict, tmp_path: Path, h: float, T: float, Me: float | None = None, explicit=False):
-    d = yaml.safe_load(yaml.safe_dump(doc))
+    d = yaml.safe_load(yaml.safe_dump(doc, sort_keys=False))
     d.update(step=h, stop_time=T)
     if Me is not None:
         d["components"]["environment"]["parameters"] = {"M0": Me}
@@ -124,7 +124,7 @@ def _cosim_final(doc: dict, tmp_path: Path, h: float, T: float, Me: float | None
         slave["fmu"] = str(Path(slave["fmu"]).with_name("teleop_slave.fmu"))
         d["loop_iterations"] = 0
     p = tmp_path / f"a_{h}_{Me}_{explicit}.yaml"
-    p.write_text(yaml.safe_dump(d))
+    p.write_text(yaml.safe_dump(d, sort_keys=False))
     r = cosim.run(cosim.load_system(p))
     return np.array([r["master.x_m"][-1], r["master.v_m"][-1], r["slave.x_s"][-1], r["slave.v_s"][-1]])
 
