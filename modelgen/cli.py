@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from .dynamics import ModelCheckError
-from .errors import RobotSpecError
+from .errors import InputError
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -66,6 +66,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     tele.add_argument("--out", metavar="DIR", default="generated/teleop", help="output folder")
     tele.add_argument("--fmi", choices=["2", "3", "both"], default="both", help="FMI version(s) (default both)")
+    tele.add_argument(
+        "--operator-table",
+        metavar="FILE",
+        help="CSV table (time [s], force [N]) of teleop_operator_csv, shipped in its resources "
+        "(default examples/operator/push_release.csv)",
+    )
     tele.add_argument("--quiet", action="store_true", help="no progress messages")
     bench = sub.add_parser(
         "bench",
@@ -90,7 +96,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "generate-teleop":
             from .generate import generate_teleop
 
-            generate_teleop(args.out, args.fmi, progress=None if args.quiet else print)
+            generate_teleop(
+                args.out, args.fmi, progress=None if args.quiet else print, operator_table=args.operator_table
+            )
             return 0
         if args.command == "generate":
             from .fmu.build import BuildError
@@ -134,7 +142,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 mark = "ok  " if c.passed else "FAIL"
                 print(f"{mark}  {c.name}: worst {c.worst:.2e} (tolerance {c.tolerance:.0e}) {c.detail}".rstrip())
         return 0 if all(c.passed for c in checks) else 1
-    except RobotSpecError as exc:
+    except InputError as exc:
         print(f"modelgen: error: {exc}", file=sys.stderr)
         return 2
     except ModelCheckError as exc:

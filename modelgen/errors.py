@@ -1,4 +1,4 @@
-"""Errors raised for bad robot descriptions.
+"""Errors raised for bad input files (robot descriptions, force tables).
 
 Every error names the file, the field and what was expected, on one line, so
 that the CLI can print it as is and exit with status 2.
@@ -7,15 +7,15 @@ that the CLI can print it as is and exit with status 2.
 from __future__ import annotations
 
 
-class RobotSpecError(ValueError):
-    """A robot description (YAML or URDF) is invalid.
+class InputError(ValueError):
+    """An input file (or in-memory input) is invalid: one line naming source, field and expectation.
 
     Parameters
     ----------
     source:
-        The file (or ``<string>``) the description came from.
+        The file (or ``<string>``, ``<rows>``) the input came from.
     field:
-        Dotted path of the offending field, e.g. ``joints[1].link.mass``.
+        Dotted path of the offending field, e.g. ``joints[1].link.mass`` or ``line 4: time``.
     expected:
         What the field should have held.
     got:
@@ -31,6 +31,14 @@ class RobotSpecError(ValueError):
         if got is not None:
             msg += f", got {_short(got)}"
         super().__init__(msg)
+
+
+class RobotSpecError(InputError):
+    """A robot description (YAML or URDF) is invalid (see :class:`InputError`)."""
+
+
+class TableError(InputError):
+    """A force table (CSV file or rows) is invalid (see :class:`InputError`)."""
 
 
 def one_line(text: str) -> str:

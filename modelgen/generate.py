@@ -119,10 +119,15 @@ def generate(
     return _write_bundle(out, components, fmi, say, 3, steps, files, head)
 
 
-def teleop_components() -> list:
-    """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels, controllers."""
+def teleop_components(operator_table: str | Path | None = None) -> list:
+    """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels, controllers.
+
+    ``operator_table``: the CSV file of ``teleop_operator_csv`` (default: the shipped push/hold/release table
+    ``examples/operator/push_release.csv``); a bad file raises :class:`~modelgen.errors.TableError`.
+    """
     from .fmu.channel import channel_component
     from .fmu.teleop_bodies import (
+        CSV_PROFILE,
         ENVIRONMENTS,
         PROFILES,
         environment_component,
@@ -132,6 +137,7 @@ def teleop_components() -> list:
     )
 
     comps = [human_operator_component(p) for p in PROFILES]
+    comps.append(human_operator_component(CSV_PROFILE, table=operator_table))
     comps += [master_component(), slave_component(), master_component(True), slave_component(True)]
     comps += [environment_component(kind) for kind in ENVIRONMENTS]
     comps.append(environment_component("constant", contact=True))
@@ -160,9 +166,18 @@ def generate_teleop(
     out_dir: str | Path = Path("generated") / "teleop",
     fmi: str = "both",
     progress: Callable[[str], None] | None = None,
+    operator_table: str | Path | None = None,
 ) -> dict:
-    """Build the teleoperator component FMUs into ``out_dir`` (fmi2/, fmi3/) with a manifest."""
+    """Build the teleoperator component FMUs into ``out_dir`` (fmi2/, fmi3/) with a manifest.
+
+    ``operator_table``: CSV file of ``teleop_operator_csv`` (see :func:`teleop_components`); it is validated
+    before anything is written."""
     if fmi not in ("2", "3", "both"):
         raise ValueError("fmi must be '2', '3' or 'both'")
     steps = 2 if fmi == "both" else 1
-    return _write_bundle(Path(out_dir), teleop_components(), fmi, progress or (lambda _msg: None), 1, steps)
+    components = teleop_components(operator_table)
+    head = {}
+    if operator_table is not None:
+        path = Path(operator_table)
+        head = {"operator_table": {"path": path.name, "sha256": _sha256(path.read_bytes())}}
+    return _write_bundle(Path(out_dir), components, fmi, progress or (lambda _msg: None), 1, steps, None, head)

@@ -1,11 +1,12 @@
 """Render, compile and pack a :class:`~.component.Component` as an FMU.
 
 The generic layer (``templates/fmu``: fmu_core, fmi2_functions, fmi3_functions)
-is the same for every FMU; only config.h, variables.c, model.c and the model
-description come from the component.  Output is reproducible: the
-GUID/instantiation token is a hash of the content, zip entries are sorted
-with fixed timestamps and permissions, and files are written to a temporary
-path and renamed into place.
+is the same for every FMU; only config.h, variables.c, model.c, the model
+description and the resource files (``resources/``, e.g. a force table) come
+from the component.  Output is reproducible: the GUID/instantiation token is
+a hash of the content (resources included), zip entries are sorted with fixed
+timestamps and permissions, and files are written to a temporary path and
+renamed into place.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import shutil
 import subprocess
 import tempfile
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import jinja2
@@ -33,6 +34,7 @@ GENERIC = {
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 CFLAGS = ["-std=c99", "-O2", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+_RESOURCE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*(/[A-Za-z0-9_][A-Za-z0-9_.-]*)*$")
 
 
 class BuildError(RuntimeError):
@@ -55,14 +57,18 @@ def _number(x: float) -> str:
 
 @dataclass(frozen=True)
 class Rendered:
-    """All text files of one FMU (path inside the zip → content)."""
+    """All text files of one FMU (path inside the zip → content), and its resource files (bytes)."""
 
     files: dict[str, str]
     token: str
+    resources: dict[str, bytes] = field(default_factory=dict)  # "resources/<name>" -> content
 
 
 def render(component: Component, fmi_version: int) -> Rendered:
     """Render the sources and the model description of ``component``."""
+    for name in component.resources:
+        if not _RESOURCE_NAME.match(name) or ".." in name.split("/"):
+            raise ValueError(f"{component.model_identifier}: resource name {name!r} is not a plain relative path")
     env = environment()
     index = {v.name: k for k, v in enumerate(component.variables)}
     variables = []
@@ -99,6 +105,8 @@ def render(component: Component, fmi_version: int) -> Rendered:
         digest.update(name.encode() + b"\0" + per_model[name].encode() + b"\0")
     for v in variables:
         digest.update(repr(sorted(v.items())).encode())
+    for name in sorted(component.resources):
+        digest.update(b"resources/" + name.encode() + b"\0" + component.resources[name] + b"\0")
     digest.update(component.model_identifier.encode())
     h = digest.hexdigest()
     token = f"{{{h[0:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
@@ -125,7 +133,8 @@ def render(component: Component, fmi_version: int) -> Rendered:
     if fmi_version == 3:
         c_files = sorted(n.split("/", 1)[1] for n in files if n.startswith("sources/") and n.endswith(".c"))
         files["sources/buildDescription.xml"] = _build_description(component.model_identifier, c_files)
-    return Rendered(files, token)
+    resources = {f"resources/{name}": data for name, data in component.resources.items()}
+    return Rendered(files, token, resources)
 
 
 def _build_description(model_identifier: str, c_files: list[str]) -> str:
@@ -226,6 +235,7 @@ def build_fmu(component: Component, fmi_version: int, path: Path, compiler: str 
     rendered = render(component, fmi_version)
     binary = compile_sources(rendered.files, component.model_identifier, compiler)
     entries = {name: text.encode() for name, text in rendered.files.items()}
+    entries.update(rendered.resources)
     entries[f"binaries/{PLATFORM[fmi_version]}/{component.model_identifier}.so"] = binary
     write_zip(entries, Path(path))
     return Path(path)

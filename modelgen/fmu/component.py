@@ -1,8 +1,9 @@
 """What an FMU is made of, independent of the FMI version.
 
 A :class:`Component` lists its Float64 variables (value reference = position
-in the list), the fields of its C ``ModelData`` struct, and its model source
-(``model.c``: ``model_defaults``, ``model_initialize``, ``model_step``).  The
+in the list), the fields of its C ``ModelData`` struct, its model source
+(``model.c``: ``model_defaults``, ``model_initialize``, ``model_step``) and
+optional resource files (shipped under ``resources/`` in the FMU).  The
 generic FMI 2 / FMI 3 layer in ``templates/fmu`` is the same for every
 component.
 """
@@ -122,6 +123,7 @@ class Component:
     fields: list[Field]
     model_source: str
     extra_sources: dict[str, str] = field(default_factory=dict)
+    resources: dict[str, bytes] = field(default_factory=dict)  # name (under resources/) -> file content
     source: str = ""
     stop_time: float = 2.0
     step_size: float = 1e-3

@@ -20,6 +20,15 @@ Four robot-independent components, each its own co-simulation FMU (FMI 2.0 and 3
       fixed at generation; times strictly increasing, checked), held at the first value before t_k[1] and at the
       last one after t_k[K].  The table is given by parameters (no resource file).
 
+    ``teleop_operator_csv`` (profile ``"csv"``, ``table=`` a CSV file or rows, ``max_points=``): the same
+    interpolation of a table shipped in the FMU as ``resources/force_table.csv`` (no parameters for it).  The
+    table is validated at generation (:mod:`modelgen.force_table`: two columns time [s], force [N], optional
+    header, strictly increasing finite times, finite forces, 2 ≤ points ≤ max_points) and shipped in canonical
+    form; the FMU reads it from its resource location when initialization mode is entered, into a fixed-capacity
+    array (``max_points``, fixed at generation; default max(:data:`DEFAULT_MAX_POINTS`, points)), checks it by
+    the same rules and fails the initialization with a logged error otherwise (also when the file is missing).
+    The default table is :data:`DEFAULT_OPERATOR_TABLE` (push, hold, release).
+
 ``teleop_master`` / ``teleop_slave`` (:func:`master_component`, :func:`slave_component`)
     Eq. (56) M_m ẍ_m + B_m ẋ_m + K_m x_m = τ_m + F_h and Eq. (57) M_s ẍ_s + B_s ẋ_s + K_s x_s = τ_s − F_e.
     Inputs ``tau_m``, ``F_h`` (``tau_s``, ``F_e``), held over a communication step (ZOH); outputs position,
@@ -66,12 +75,26 @@ importer can iterate the initial loop to consistency.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
+from pathlib import Path
 
+from ..force_table import (
+    LINE_MAX,
+    MAX_POINTS_LIMIT,
+    ForceTable,
+    check_max_points,
+    force_table_from_rows,
+    read_force_table,
+)
 from .build import environment
 from .component import Component, Field, Variable, fields_from
 
-PROFILES = ("step", "ramp", "sine", "chirp", "table")
+PROFILES = ("step", "ramp", "sine", "chirp", "table")  # profiles given by parameters
+CSV_PROFILE = "csv"  # the table shipped as a resource file
+TABLE_RESOURCE = "force_table.csv"
+DEFAULT_OPERATOR_TABLE = Path(__file__).resolve().parents[2] / "examples" / "operator" / "push_release.csv"
+DEFAULT_MAX_POINTS = 1024
 ENVIRONMENTS = ("constant", "jumping", "smooth")
 DEFAULT_TABLE_POINTS = 4
 DEFAULT_SOLVER_STEP = 1e-3
@@ -151,25 +174,62 @@ def _count(name: str, value: object, minimum: int) -> int:
 # human operator (Eq. 60)
 
 
-def human_operator_component(profile: str = "step", table_points: int = 0) -> Component:
+def _safe_name(path: str) -> str:
+    """The file name only, reduced to safe characters: it ends up in C comments (and so in the GUID)."""
+    return "<rows>" if path == "<rows>" else re.sub(r"[^A-Za-z0-9_.-]", "_", Path(path).name)
+
+
+def _csv_table(table: object, max_points: int | None) -> tuple[ForceTable, int, str]:
+    """The validated table, its capacity and its name for the generated comments (file name, not path)."""
+    limit = MAX_POINTS_LIMIT if max_points is None else check_max_points(max_points)
+    if table is None:
+        table = DEFAULT_OPERATOR_TABLE
+    if isinstance(table, ForceTable):
+        if not len(table.times) <= limit:
+            raise ValueError(f"the table has {len(table.times)} points, more than max_points={limit}")
+        parsed, name = table, _safe_name(table.source)
+    elif isinstance(table, str | Path):
+        parsed, name = read_force_table(table, limit), _safe_name(str(table))
+    else:
+        parsed, name = force_table_from_rows(table, limit), "<rows>"  # type: ignore[arg-type]
+    capacity = max(DEFAULT_MAX_POINTS, len(parsed.times)) if max_points is None else limit
+    return parsed, capacity, name
+
+
+def human_operator_component(
+    profile: str = "step", table_points: int = 0, table: object = None, max_points: int | None = None
+) -> Component:
     """The operator FMU ``teleop_operator_<profile>``: F_h = F_h*(t) − (M_h a_m + B_h v_m + K_h x_m) (Eq. 60).
 
     ``table_points`` (K ≥ 2) is the number of (t_k, F_k) points of ``profile="table"``; 0 means
     :data:`DEFAULT_TABLE_POINTS`.  Other profiles take no table (``table_points`` must be 0).
+
+    ``profile="csv"``: ``table`` is a CSV file (str or Path), rows ``[(t, F), ...]`` or a
+    :class:`~modelgen.force_table.ForceTable` (default :data:`DEFAULT_OPERATOR_TABLE`), shipped as
+    ``resources/force_table.csv``; ``max_points`` (2 .. 100000) is the capacity of the FMU's table, default
+    max(:data:`DEFAULT_MAX_POINTS`, points).  A bad table raises :class:`~modelgen.errors.TableError` (one line
+    naming file, line and expectation).
     """
-    if profile not in PROFILES:
-        raise ValueError(f"operator profile must be one of {', '.join(PROFILES)}, got {profile!r}")
+    if profile not in (*PROFILES, CSV_PROFILE):
+        raise ValueError(f"operator profile must be one of {', '.join((*PROFILES, CSV_PROFILE))}, got {profile!r}")
+    if profile != CSV_PROFILE and (table is not None or max_points is not None):
+        raise ValueError(f"table and max_points are for profile='csv' only, got them with {profile!r}")
     K = 0
     if profile == "table":
         K = DEFAULT_TABLE_POINTS if table_points == 0 else _count("table_points", table_points, 2)
     elif table_points != 0:
         raise ValueError(f"table_points is for profile='table' only, got {table_points!r} with {profile!r}")
+    csv: ForceTable | None = None
+    locals_: list[_Var] = []
+    if profile == CSV_PROFILE:
+        csv, K, table_name = _csv_table(table, max_points)
+        locals_ = [_Var("", f"t_k[{K - 1}]"), _Var("", f"F_k[{K - 1}]"), _Var("", "n_k")]
     params = [
         _Var("M_h", "M_h", 0.3, "kg", "operator (hand/arm) mass M_h >= 0 (Eq. 60); keep M_h < M_m (module doc)"),
         _Var("B_h", "B_h", 10.0, "", "operator damping B_h >= 0 in N.s/m (Eq. 60)"),
         _Var("K_h", "K_h", 100.0, "", "operator stiffness K_h >= 0 in N/m (Eq. 60)"),
     ]
-    if profile != "table":
+    if profile not in ("table", CSV_PROFILE):
         params.append(_Var("t_start", "t_start", 0.0, "s", "start of the force profile (F_h* = 0 before)"))
     if profile in ("step", "sine", "chirp"):
         params.append(_Var("amplitude", "amplitude", 1.0, "N", "amplitude of F_h*"))
@@ -209,19 +269,37 @@ def human_operator_component(profile: str = "step", table_points: int = 0) -> Co
         "sine": "sine F_h* = amplitude sin(2 pi frequency (t - t_start)) for t >= t_start",
         "chirp": "linear chirp f0 -> f1 over duration from t_start, then f1",
         "table": f"table of {K} points (t_k, F_k), linear interpolation",
+        CSV_PROFILE: f"table resources/{TABLE_RESOURCE} read at initialization (shipped with "
+        f"{len(csv.times) if csv else 0} points, at most {K}), linear interpolation",
     }[profile]
-    source = f"human_operator_component({profile!r}" + (f", table_points={K})" if profile == "table" else ")")
-    stop = 2.0 if profile != "table" else float(K - 1) + 1.0
-    return _component(
+    if profile == "table":
+        source = f"human_operator_component('table', table_points={K})"
+    elif profile == CSV_PROFILE:
+        source = f"human_operator_component('csv', table={table_name!r}, max_points={K})"
+    else:
+        source = f"human_operator_component({profile!r})"
+    stop = {"table": float(K - 1) + 1.0, CSV_PROFILE: max(csv.times[-1], 0.0) + 1.0 if csv else 0.0}.get(profile, 2.0)
+    component = _component(
         f"teleop_operator_{profile}",
         f"Human operator of the 1-DOF teleoperator (Eq. 60), algebraic in the master state; F_h*: {text}",
         source,
         params,
         inputs,
         outputs,
-        {"body": "operator", "profile": profile, "profile_text": text, "n_table": K},
+        {
+            "body": "operator",
+            "profile": profile,
+            "profile_text": text,
+            "n_table": K,
+            "table_file": TABLE_RESOURCE,
+            "line_max": LINE_MAX,
+        },
         stop_time=stop,
+        locals_=locals_,
     )
+    if csv is not None:
+        component.resources[TABLE_RESOURCE] = csv.csv()
+    return component
 
 
 # ---------------------------------------------------------------------------------------------------------------

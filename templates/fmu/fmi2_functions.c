@@ -37,7 +37,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               "%s", "this FMU supports co-simulation only");
         return NULL;
     }
-    return fmu_instantiate(instanceName, fmuGUID, fmuResourceLocation, fmi2_logger, functions,
+    return fmu_instantiate(instanceName, fmuGUID, fmuResourceLocation, 1, fmi2_logger, functions,
                            functions->componentEnvironment, loggingOn ? 1 : 0, functions->allocateMemory,
                            functions->freeMemory);
 }

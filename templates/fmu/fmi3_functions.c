@@ -138,7 +138,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     }
     host->log_message = logMessage;
     /* fmu_instantiate checks the instantiation token (and logs a mismatch). */
-    instance = fmu_instantiate(instanceName, instantiationToken, resourcePath, fmi3_logger, host,
+    instance = fmu_instantiate(instanceName, instantiationToken, resourcePath, 0, fmi3_logger, host,
                                instanceEnvironment, loggingOn ? 1 : 0, calloc, free);
     if (instance == NULL) {
         free(host);

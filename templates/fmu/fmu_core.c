@@ -37,15 +37,22 @@ int fmu_allowed(FmuInstance *instance, const char *function, int states) {
     return 0;
 }
 
-FmuInstance *fmu_instantiate(const char *name, const char *token, const char *resource_location, FmuLogger logger,
-                             const void *host, void *host_environment, int logging_on,
+FmuInstance *fmu_instantiate(const char *name, const char *token, const char *resource_location, int resource_is_uri,
+                             FmuLogger logger, const void *host, void *host_environment, int logging_on,
                              void *(*calloc_fn)(size_t, size_t), void (*free_fn)(void *)) {
     FmuInstance *instance;
-    (void)resource_location;
     if (calloc_fn == NULL || free_fn == NULL || name == NULL || name[0] == '\0') return NULL;
     instance = (FmuInstance *)calloc_fn(1, sizeof(FmuInstance));
     if (instance == NULL) return NULL;
     strncpy(instance->name, name, sizeof instance->name - 1);
+    if (resource_location == NULL || resource_location[0] == '\0') {
+        instance->resource_kind = RESOURCE_NONE;
+    } else if (strlen(resource_location) >= sizeof instance->resource_location) {
+        instance->resource_kind = RESOURCE_TOO_LONG; /* reported by fmu_resource_file, if a model needs it */
+    } else {
+        strcpy(instance->resource_location, resource_location);
+        instance->resource_kind = resource_is_uri ? RESOURCE_URI : RESOURCE_DIRECTORY;
+    }
     instance->logger = logger;
     instance->host = host;
     instance->host_environment = host_environment;
@@ -61,6 +68,103 @@ FmuInstance *fmu_instantiate(const char *name, const char *token, const char *re
     instance->defaults = instance->data;
     instance->state = STATE_INSTANTIATED;
     return instance;
+}
+
+static int hex_value(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+static int lower(char c) { return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c; }
+
+/* 1 if text starts with prefix, ignoring ASCII case. */
+static int starts_with_nocase(const char *text, const char *prefix) {
+    for (; *prefix != '\0'; text++, prefix++) {
+        if (lower(*text) != lower(*prefix)) return 0;
+    }
+    return 1;
+}
+
+/* The directory of a file URI (RFC 8089: file:///dir, file://localhost/dir,
+ * file:/dir), percent-decoded, into out[size].  NULL on success, else why not. */
+static const char *directory_from_uri(const char *uri, char *out, size_t size) {
+    const char *p = uri;
+    size_t n = 0;
+    if (!starts_with_nocase(p, "file:")) return "it is not a file: URI";
+    p += 5;
+    if (p[0] == '/' && p[1] == '/') {
+        p += 2;
+        if (starts_with_nocase(p, "localhost/")) {
+            p += 9;
+        } else if (*p != '/') {
+            return "only file URIs without a host (or with host 'localhost') are supported";
+        }
+    }
+    if (*p != '/') return "it has no absolute path (expected file:///path or file:/path)";
+#ifdef _WIN32
+    /* file:///C:/dir -> C:/dir */
+    if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;
+#endif
+    for (; *p != '\0' && *p != '?' && *p != '#'; p++) {
+        char c = *p;
+        if (c == '%') {
+            int high = hex_value(p[1]), low = high < 0 ? -1 : hex_value(p[2]);
+            if (high < 0 || low < 0) return "it has a '%' not followed by two hexadecimal digits";
+            c = (char)(high * 16 + low);
+            if (c == '\0') return "it encodes a NUL byte (%00)";
+            p += 2;
+        }
+        if (n + 1 >= size) return "its path is too long";
+        out[n++] = c;
+    }
+    out[n] = '\0';
+    return NULL;
+}
+
+FmuStatus fmu_resource_file(FmuInstance *instance, const char *file, char *path, size_t size) {
+    const char *why = NULL;
+    size_t n;
+    if (size == 0) return FMU_ERROR;
+    path[0] = '\0';
+    switch (instance->resource_kind) {
+    case RESOURCE_NONE:
+        why = "no resource location was given at instantiation";
+        break;
+    case RESOURCE_TOO_LONG:
+        why = "the resource location given at instantiation is too long";
+        break;
+    case RESOURCE_URI:
+        why = directory_from_uri(instance->resource_location, path, size);
+        break;
+    default:
+        if (strlen(instance->resource_location) >= size) {
+            why = "its path is too long";
+        } else {
+            strcpy(path, instance->resource_location);
+        }
+    }
+    if (why == NULL) {
+        n = strlen(path);
+        if (n == 0 || (path[n - 1] != '/' && path[n - 1] != '\\')) {
+            if (n + 1 >= size) {
+                why = "its path is too long";
+            } else {
+                path[n++] = '/';
+                path[n] = '\0';
+            }
+        }
+        if (why == NULL && n + strlen(file) >= size) why = "its path is too long";
+    }
+    if (why != NULL) {
+        fmu_log(instance, FMU_ERROR, "logStatusError", "cannot locate resource file '%s' in resource location '%s': %s",
+                file, instance->resource_kind == RESOURCE_TOO_LONG ? "(too long)" : instance->resource_location, why);
+        path[0] = '\0';
+        return FMU_ERROR;
+    }
+    strcat(path, file);
+    return FMU_OK;
 }
 
 void fmu_free(FmuInstance *instance) {
@@ -81,9 +185,12 @@ FmuStatus fmu_setup(FmuInstance *instance, double start_time) {
 }
 
 FmuStatus fmu_enter_initialization(FmuInstance *instance) {
+    FmuStatus status;
     if (!fmu_allowed(instance, "EnterInitializationMode", STATE_INSTANTIATED)) return FMU_ERROR;
     instance->state = STATE_INITIALIZATION;
-    return model_initialize(instance);
+    status = model_initialize(instance);
+    if (status > FMU_WARNING) instance->state = STATE_ERROR; /* as in fmu_exit_initialization */
+    return status;
 }
 
 FmuStatus fmu_exit_initialization(FmuInstance *instance) {

@@ -9,6 +9,11 @@
  * Every entry point first checks that the call is allowed in the current
  * state (a bit mask per function) and returns FMU_ERROR with a log message
  * otherwise.  No memory is allocated after instantiation.
+ *
+ * Resources: the resource location given at instantiation (FMI 2: a file://
+ * URI, FMI 3: a directory path) is kept as given; fmu_resource_file turns it
+ * into the path of one file under resources/ (decoding the URI) when a model
+ * needs it, and logs why it cannot otherwise.
  */
 #ifndef FMU_CORE_H
 #define FMU_CORE_H
@@ -30,6 +35,12 @@ typedef enum {
 
 #define STATES_ANY (STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_TERMINATED | STATE_ERROR)
 #define STATES_GET (STATE_INITIALIZATION | STATE_STEP_COMPLETE | STATE_TERMINATED | STATE_ERROR)
+
+/* Longest resource location / resource file path (bytes, with the final NUL). */
+#define FMU_PATH_MAX 4096
+
+/* How the resource location was given (FmuInstance.resource_kind). */
+typedef enum { RESOURCE_NONE = 0, RESOURCE_URI = 1, RESOURCE_DIRECTORY = 2, RESOURCE_TOO_LONG = 3 } FmuResourceKind;
 
 /* Variable kinds of the table in config.h: causality and variability.  ModelData
  * (config.h) must have a field "double time", kept equal to the FMU time. */
@@ -61,6 +72,8 @@ typedef struct FmuInstance {
     const void *host;          /* the FMI version's callback data (opaque here) */
     void *host_environment;    /* fmi2ComponentEnvironment / fmi3InstanceEnvironment */
     void (*free_memory)(void *);
+    FmuResourceKind resource_kind;
+    char resource_location[FMU_PATH_MAX]; /* as given (FMI 2 URI / FMI 3 path); "" if none */
     ModelData data;            /* parameters, inputs, outputs, internal states */
     ModelData defaults;        /* restored by fmu_reset */
 } FmuInstance;
@@ -74,10 +87,16 @@ FmuStatus model_step(FmuInstance *instance, double time, double step);
  * by fmu_get_real when inputs or parameters were set since the last call. */
 FmuStatus model_outputs(FmuInstance *instance);
 
-/* Generic layer (fmu_core.c). */
-FmuInstance *fmu_instantiate(const char *name, const char *token, const char *resource_location, FmuLogger logger,
-                             const void *host, void *host_environment, int logging_on,
+/* Generic layer (fmu_core.c).  resource_is_uri: 1 if resource_location is a
+ * file:// URI (FMI 2), 0 if it is a directory path (FMI 3); it may be NULL. */
+FmuInstance *fmu_instantiate(const char *name, const char *token, const char *resource_location, int resource_is_uri,
+                             FmuLogger logger, const void *host, void *host_environment, int logging_on,
                              void *(*calloc_fn)(size_t, size_t), void (*free_fn)(void *));
+/* Write the path of resources/<file> into path[size].  FMI 2: the URI must be
+ * file:///dir, file://localhost/dir or file:/dir, %XX escapes are decoded.
+ * Logs an error and returns FMU_ERROR if no usable location was given or the
+ * path does not fit. */
+FmuStatus fmu_resource_file(FmuInstance *instance, const char *file, char *path, size_t size);
 void fmu_free(FmuInstance *instance);
 void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category, const char *format, ...);
 int fmu_allowed(FmuInstance *instance, const char *function, int states);
