@@ -8,7 +8,9 @@ Conventions
   regressor Y = [v̇, v, x_s], θ = [M, B, K] of the slave + environment (Eq. 62).
 - Update law: the paper's convention of Eq. (70), θ̂̇ = −Γ Yᵀ s (Γ multiplies, it is *not* Γ⁻¹ as in the
   manipulator FMUs of Eqs. 13–14), with V = ½(M s² + θ̃ᵀ Γ⁻¹ θ̃): a larger Γ adapts faster.
-- Four-channel structure with the ERRATA sign of Eq. (59): τ_s = −C_s v_s + C_1 v_m + C_3 F_h.
+- Four-channel structure with the ERRATA sign of Eq. (59): τ_s = −C_s v_s + C_1 v_m + C_3 F_h; each channel
+  optionally first order, C/(1 + T s), its filter state integrated exactly over a step with the input held
+  (:func:`four_channel_filter_step`).
 - Sampling rule of the FMUs (zero-order hold): at a communication point the outputs follow the inputs just set;
   over the step [t, t + h] the inputs are held, so the adaptation rates are constant (up to the indicator
   functions of Eq. 75) and the FMU integrates them exactly (:func:`adaptive_step`, :func:`jumping_step`).
@@ -364,20 +366,65 @@ def impedance_operator(a: float, v: float, x: float, ka: float, kv: float, kx: f
     return ka * a + kv * v + kx * x
 
 
-def four_channel_torques(sig: dict, g: dict) -> tuple[float, float]:
+FOUR_CHANNELS = ("m", "s", "1", "2", "3", "4")
+"""The channels C_m, C_s, C_1, C_2, C_3, C_4 of Eqs. (58–59), in the order of the FMU's filter states; channel c
+has the optional first-order filter with time constant ``g["Tf_" + c]`` (absent or 0: no filter)."""
+
+
+def four_channel_inputs(sig: dict, g: dict) -> dict:
+    """The unfiltered channels u_c at the signals ``sig`` (x_m, v_m, a_m, x_s, v_s, a_s, F_h, F_e): C_m, C_s,
+    C_1, C_4 as (a s + v + x/s) on the velocities (:func:`impedance_operator`), C_2 F_e, C_3 F_h."""
+    return {
+        "m": impedance_operator(0.0, sig["v_m"], sig["x_m"], 0.0, g["Kv_m"], g["Kx_m"]),
+        "s": impedance_operator(0.0, sig["v_s"], sig["x_s"], 0.0, g["Kv_s"], g["Kx_s"]),
+        "1": impedance_operator(sig["a_m"], sig["v_m"], sig["x_m"], g["C1_a"], g["C1_v"], g["C1_x"]),
+        "2": g["C2"] * sig["F_e"],
+        "3": g["C3"] * sig["F_h"],
+        "4": impedance_operator(sig["a_s"], sig["v_s"], sig["x_s"], g["C4_a"], g["C4_v"], g["C4_x"]),
+    }
+
+
+def four_channel_filter_state() -> dict:
+    """The filter states y_c at rest (initialization: the transfer functions' zero initial condition)."""
+    return dict.fromkeys(FOUR_CHANNELS, 0.0)
+
+
+def four_channel_torques(sig: dict, g: dict, y: dict | None = None) -> tuple[float, float]:
     """Eqs. (58–59), ERRATA sign: τ_m = −C_m v_m − C_4 v_s − C_2 F_e, τ_s = −C_s v_s + C_1 v_m + C_3 F_h.
 
     ``sig``: x_m, v_m, a_m, x_s, v_s, a_s, F_h, F_e.  ``g``: C_m = Kv_m + Kx_m/s, C_s = Kv_s + Kx_s/s (PD on
     the velocity-integrated positions), C_1 = C1_a s + C1_v + C1_x/s on the master signals, C_4 = C4_a s + C4_v
-    + C4_x/s on the slave signals, C_2, C_3 static gains.
+    + C4_x/s on the slave signals, C_2, C_3 static gains; optional time constants ``Tf_<c>`` ≥ 0 of the
+    first-order laws C_c/(1 + Tf_c s).  A channel with Tf_c > 0 contributes its filter state ``y[c]``
+    (:func:`four_channel_filter_step`; ``y`` None: at rest), one with Tf_c = 0 its unfiltered value — the
+    arithmetic of the plain law, so Tf = 0 everywhere gives the same bits as without filters.
     """
-    Cm = impedance_operator(0.0, sig["v_m"], sig["x_m"], 0.0, g["Kv_m"], g["Kx_m"])
-    Cs = impedance_operator(0.0, sig["v_s"], sig["x_s"], 0.0, g["Kv_s"], g["Kx_s"])
-    C1 = impedance_operator(sig["a_m"], sig["v_m"], sig["x_m"], g["C1_a"], g["C1_v"], g["C1_x"])
-    C4 = impedance_operator(sig["a_s"], sig["v_s"], sig["x_s"], g["C4_a"], g["C4_v"], g["C4_x"])
-    tau_m = -Cm - C4 - g["C2"] * sig["F_e"]
-    tau_s = -Cs + C1 + g["C3"] * sig["F_h"]
+    u = four_channel_inputs(sig, g)
+    y = four_channel_filter_state() if y is None else y
+    c = {k: (y[k] if g.get("Tf_" + k, 0.0) > 0.0 else u[k]) for k in FOUR_CHANNELS}
+    tau_m = -c["m"] - c["4"] - c["2"]
+    tau_s = -c["s"] + c["1"] + c["3"]
     return tau_m, tau_s
+
+
+def first_order_step(y: float, u: float, T: float, h: float) -> float:
+    """The exact solution of T ẏ = u − y after a step h with u held: y + (1 − e^{−h/T})(u − y) (``expm1``, no
+    cancellation for h ≪ T); T = 0: y = u (no filter)."""
+    if T > 0.0:
+        return y - math.expm1(-h / T) * (u - y)
+    return u
+
+
+def four_channel_filter_step(sig: dict, g: dict, y: dict, h: float) -> dict:
+    """The filter states after a communication step h with the signals ``sig`` held (ZOH): every channel by
+    :func:`first_order_step` of its unfiltered value (the FMU's arithmetic)."""
+    u = four_channel_inputs(sig, g)
+    return {k: first_order_step(y[k], u[k], g.get("Tf_" + k, 0.0), h) for k in FOUR_CHANNELS}
+
+
+def first_order_channel(s: complex, a: float, v: float, x: float, T: float = 0.0) -> complex:
+    """The first-order law (a s + v + x/s)/(1 + T s) at the Laplace variable s (acting on a velocity)."""
+    return (a * s + v + x / s) / (1.0 + T * s)
 
 
 def lawrence_transparent_gains(M_m, B_m, K_m, M_s, B_s, K_s, Kv_m, Kx_m, Kv_s, Kx_s) -> dict:

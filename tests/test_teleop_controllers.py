@@ -12,6 +12,8 @@ plant-side FMUs of ``modelgen.fmu.teleop_bodies``:
   integrals of the FMUs (exact for 100–101, RK4 for the σ-modification 105–108) against SciPy's solve_ivp;
 - unparametrizable variations (Eqs. 104–108): σ switches on when ‖θ̂_0‖ ≥ M_1 and keeps the estimates bounded;
 - four-channel hybrid matrix (Eq. 68, ERRATA) of Lawrence's transparent design and of the force design;
+  the first-order laws C/(1 + T s): Tf = 0 bit-identical to the plain law, the filter against its closed-form
+  step response and against scipy.signal / python-control simulations of the ZOH-discretised transfer functions;
 - slave PD behind a wave channel: decoder + PD law solved together (both equations hold on the FMU's outputs),
   x_c integrated exactly (against SciPy's solve_ivp of the unsolved pair over long steps).
 """
@@ -113,11 +115,12 @@ def test_bad_parameters_are_rejected(built):
         ("wave_slave_pd", {"b": 0.0}),
         ("wave_slave_pd", {"Kd": -1.0}),
         ("wave_slave_pd", {"Kp": -0.5}),
+        ("four_channel", {"Tf_3": -0.01}),
     )
     for law, bad in cases:
         with pytest.raises(FMICallException):
             FmuDriver(built[law, 2], bad)
-    for law in ("disturbed_tv", "param_tv", "unparam_tv", "wave_slave_pd"):  # the defaults are valid
+    for law in ("disturbed_tv", "param_tv", "unparam_tv", "wave_slave_pd", "four_channel"):  # the defaults are valid
         FmuDriver(built[law, 2], {}).close()
 
 
@@ -217,11 +220,151 @@ def test_four_channel_matches_reference(built, version):
     for _ in range(N_STEPS):
         sig = dict(zip(("x_m", "v_m", "a_m", "x_s", "v_s", "a_s", "F_h", "F_e"), rng.uniform(-2.0, 2.0, 8)))
         fmu.set(sig)
-        np.testing.assert_allclose(
-            fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains), rtol=1e-12, atol=1e-12
-        )
+        # no filter (Tf = 0, the default): the plain law's arithmetic, to the bit
+        np.testing.assert_array_equal(fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains))
         fmu.step(H)
     fmu.close()
+
+
+FOUR_KEYS = ("Kv_m", "Kx_m", "Kv_s", "Kx_s", "C1_a", "C1_v", "C1_x", "C2", "C3", "C4_a", "C4_v", "C4_x")
+SIGNALS = ("x_m", "v_m", "a_m", "x_s", "v_s", "a_s", "F_h", "F_e")
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_four_channel_first_order_laws_match_reference(built, version):
+    """Random gains, time constants (two channels unfiltered), held inputs and uneven steps: the FMU equals
+    the reference (outputs and exact filter update) to 1e-10."""
+    rng = np.random.default_rng(31)
+    gains = dict(zip(FOUR_KEYS, rng.uniform(-3.0, 3.0, len(FOUR_KEYS))))
+    T = dict(zip(tl.FOUR_CHANNELS, (0.02, 0.0, 0.005, 0.3, 0.0, 1e-4)))  # Tf_4 << h: passes almost at once
+    gains.update({f"Tf_{c}": v for c, v in T.items()})
+    fmu = FmuDriver(built["four_channel", version], gains)
+    y = tl.four_channel_filter_state()
+    for _ in range(N_STEPS):
+        sig = dict(zip(SIGNALS, rng.uniform(-2.0, 2.0, 8)))
+        fmu.set(sig)
+        np.testing.assert_allclose(fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains, y), atol=1e-10)
+        h = float(rng.uniform(0.2, 2.0) * H)
+        fmu.step(h)
+        y = tl.four_channel_filter_step(sig, gains, y, h)
+        np.testing.assert_allclose(fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains, y), atol=1e-10)
+    fmu.close()
+
+
+# one unit gain per channel: (gain, input signal, output, sign of the channel in Eqs. 58-59)
+UNIT_CHANNELS = {
+    "m": ("Kv_m", "v_m", "tau_m", -1.0),
+    "s": ("Kx_s", "x_s", "tau_s", -1.0),
+    "1": ("C1_a", "a_m", "tau_s", 1.0),
+    "2": ("C2", "F_e", "tau_m", -1.0),
+    "3": ("C3", "F_h", "tau_s", 1.0),
+    "4": ("C4_v", "v_s", "tau_m", -1.0),
+}
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("channel", tl.FOUR_CHANNELS)
+def test_four_channel_filter_step_response_is_exact(built, channel, version):
+    """A unit step through one filtered channel gives sign·(1 − e^{−t/T}) at every communication point, to
+    rounding, whatever the (uneven) steps: the held-input exponential is the exact solution; the filter starts
+    at rest (0 at t = 0)."""
+    gain, signal, out, sign = UNIT_CHANNELS[channel]
+    T = 0.037
+    start = dict.fromkeys(FOUR_KEYS, 0.0)
+    start.update({gain: 1.0, f"Tf_{channel}": T, signal: 1.0})
+    fmu = FmuDriver(built["four_channel", version], start)
+    rng = np.random.default_rng(5)
+    t, got, want = 0.0, [], []
+    for _ in range(60):
+        got.append(fmu.get([out])[0])
+        want.append(-sign * math.expm1(-t / T))
+        h = float(rng.choice([1e-4, 1e-3, 7e-3, 0.05]))
+        fmu.step(h)
+        t += h
+    fmu.close()
+    assert t > 5 * T and abs(got[-1]) > 0.99
+    np.testing.assert_allclose(got, want, rtol=0.0, atol=2e-15)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_four_channel_filter_against_zoh_simulations(built, version):
+    """C_1 = (a s + v + x/s)/(1 + T s) and C_4 likewise, driven through their three signals (acceleration,
+    velocity, position) held over each step: the FMU's τ_s and τ_m equal the simulations of the ZOH-discretised
+    transfer functions [a, v, x]/(1 + T s) by scipy.signal.lsim (interp=False: held input) and by
+    python-control (sample_system 'zoh' + forced_response), to 1e-10."""
+    import control as ct
+    from scipy import signal
+
+    rng = np.random.default_rng(41)
+    h, n = 4e-3, 200
+    coef = {"1": (1.7, -0.6, 2.3, 0.021), "4": (-0.8, 1.4, 0.9, 0.0033)}  # a, v, x, T
+    start = dict.fromkeys(FOUR_KEYS, 0.0)
+    start.update({"C1_a": coef["1"][0], "C1_v": coef["1"][1], "C1_x": coef["1"][2], "Tf_1": coef["1"][3]})
+    start.update({"C4_a": coef["4"][0], "C4_v": coef["4"][1], "C4_x": coef["4"][2], "Tf_4": coef["4"][3]})
+    fmu = FmuDriver(built["four_channel", version], start)
+    U = {"1": rng.uniform(-2.0, 2.0, (3, n)), "4": rng.uniform(-2.0, 2.0, (3, n))}  # rows: a, v, x signals
+    tau_m, tau_s = [], []
+    for k in range(n):
+        fmu.set(dict(zip(("a_m", "v_m", "x_m"), U["1"][:, k])) | dict(zip(("a_s", "v_s", "x_s"), U["4"][:, k])))
+        tau_m.append(fmu.get(["tau_m"])[0])
+        tau_s.append(fmu.get(["tau_s"])[0])
+        fmu.step(h)
+    fmu.close()
+    t = h * np.arange(n)
+    for ch, got, sign in (("1", np.array(tau_s), 1.0), ("4", np.array(tau_m), -1.0)):
+        a, v, x, T = coef[ch]
+        ss = signal.StateSpace([[-1.0 / T]], [[a / T, v / T, x / T]], [[1.0]], [[0.0, 0.0, 0.0]])
+        _, y_scipy, _ = signal.lsim(ss, U[ch].T, t, interp=False)
+        # python-control: the three SISO transfer functions k/(1 + T s), each ZOH-sampled, superposed
+        y_ct = sum(
+            np.ravel(ct.forced_response(ct.sample_system(ct.tf([k], [T, 1.0]), h, method="zoh"), T=t, U=u).outputs)
+            for k, u in zip((a, v, x), U[ch])
+        )
+        np.testing.assert_allclose(sign * got, y_scipy, rtol=0.0, atol=1e-10)
+        np.testing.assert_allclose(sign * got, y_ct, rtol=0.0, atol=1e-10)
+        assert np.abs(y_scipy).max() > 1.0
+
+
+def test_four_channel_filter_converges_to_the_continuous_transfer_function(built):
+    """Sampled at h with exact samples (ẇ, w, ∫w) of a smooth velocity w (w(0) = 0), the FMU's C_1 approaches
+    the continuous (a s + v + x/s)/(1 + T s) acting on w (python-control, fine grid) at first order in h
+    (the held samples are the only approximation)."""
+    import control as ct
+
+    a, v, x, T = 0.4, 3.0, 25.0, 0.05
+
+    def w(t):
+        return np.sin(3.0 * t) + 0.5 * np.sin(11.0 * t)
+
+    def wd(t):
+        return 3.0 * np.cos(3.0 * t) + 5.5 * np.cos(11.0 * t)
+
+    def wi(t):
+        return (1.0 - np.cos(3.0 * t)) / 3.0 + 0.5 * (1.0 - np.cos(11.0 * t)) / 11.0
+
+    G = ct.tf([a, v, x], [T, 1.0, 0.0])  # (a s + v + x/s)/(1 + T s) = (a s² + v s + x)/(T s² + s)
+    tf_fine = np.linspace(0.0, 1.0, 200001)
+    y_fine = np.ravel(ct.forced_response(G, T=tf_fine, U=w(tf_fine)).outputs)
+    errors = []
+    for h in (0.01, 0.005, 0.0025):
+        start = dict.fromkeys(FOUR_KEYS, 0.0)
+        start.update({"C1_a": a, "C1_v": v, "C1_x": x, "Tf_1": T})
+        fmu = FmuDriver(built["four_channel", 2], start)
+        n = round(1.0 / h)
+        got = []
+        for k in range(n + 1):
+            tk = k * h
+            fmu.set({"a_m": wd(tk), "v_m": w(tk), "x_m": wi(tk)})
+            got.append(fmu.get(["tau_s"])[0])
+            if k < n:
+                fmu.step(h)
+        fmu.close()
+        ref = np.interp(h * np.arange(n + 1), tf_fine, y_fine)
+        errors.append(float(np.abs(np.array(got) - ref).max()))
+    # measured: max errors 0.203, 0.100, 0.0496 (of max |C_1 w| = 17.1), orders 1.02, 1.01
+    orders = np.log2([errors[0] / errors[1], errors[1] / errors[2]])
+    assert errors[-1] < 0.005 * np.abs(y_fine).max(), errors
+    assert all(0.9 < o < 1.1 for o in orders), (errors, orders)
 
 
 @pytest.mark.parametrize("version", VERSIONS)

@@ -27,6 +27,18 @@ Python references: :mod:`modelgen.teleop_laws`.  Laws (:func:`teleop_controller_
     signals, C_2, C_3 static.  The defaults are Lawrence's transparent choice C_1 = Z_s + C_s, C_2 = C_3 = 1,
     C_4 = −(Z_m + C_m) for the default master (M_m = 1, B_m = 2, K_m = 0) and slave (M_s = 2, B_s = 5,
     K_s = 0) of :mod:`.teleop_bodies` (:func:`modelgen.teleop_laws.lawrence_transparent_gains`).
+    **First-order laws**: every channel c ∈ {m, s, 1, 2, 3, 4} has an optional low-pass with the time constant
+    ``Tf_<c>`` ≥ 0 (``Tf_m``, ``Tf_s``, ``Tf_1`` … ``Tf_4``; not ``tau_*``, the names of the torque outputs):
+    C_c(s) = (a s + v + x/s)/(1 + Tf_c s), e.g. C_2 = C2/(1 + Tf_2 s) for a filtered force sensor.  Tf_c = 0
+    (default) is the plain law, the same arithmetic as without filters (bit-identical outputs).  With Tf_c > 0
+    the channel has a state y_c, at rest at initialization (y_c = 0: the transfer function's zero initial
+    condition), Tf_c ẏ_c = u_c − y_c with u_c = a·(acceleration) + v·(velocity) + x·(position) of the held
+    inputs (ZOH); the step integrates it exactly, y_c ← y_c + (1 − e^{−h/Tf_c})(u_c − y_c) (``expm1``), for
+    any h.  At a communication point the channel contributes y_c: its torque no longer depends directly on
+    that channel's inputs (e.g. τ_m on F_e with Tf_2 > 0).  The ModelStructure is fixed at generation and
+    keeps declaring every dependency of the unfiltered law — conservative: an importer may see an algebraic
+    loop that is none (the master's Newton solver then meets a zero partial derivative, which does no harm:
+    scenario f's filtered variant), never miss one.
 
 ``known_tv`` → ``teleop_known_tv_slave`` (Eqs. 83–87, Design I for known time-varying parameters)
     τ_s = Y θ(t) + Ṁ(t) ẋ_s − K_D s with θ(t) = [M(t), B(t), K(t)] of teleop_slave (``M_s``, ``B_s``, ``K_s``)
@@ -85,7 +97,8 @@ Python references: :mod:`modelgen.teleop_laws`.  Laws (:func:`teleop_controller_
     channel's discrete drift invariant exact, but it is not the solution under the held u_s, v_s.)
 
 Sampling rule (all laws): the outputs depend directly on the inputs (direct feedthrough, declared in the
-ModelStructure) and are recomputed whenever inputs are set; over a communication step the inputs are held
+ModelStructure; a filtered four-channel channel contributes its state instead, see above) and are recomputed
+whenever inputs are set; over a communication step the inputs are held
 (ZOH).  For ``adaptive`` and ``jumping`` the adaptation rates are then constant in time except for the indicator
 functions f_i(t), and the FMU integrates them exactly: θ̂ += h θ̂̇, and B̂_i, K̂_i advance by the rate times the
 time spent in interval i (a switching time inside a step splits it).  The indicator in τ_s is f_i at the current
@@ -141,6 +154,9 @@ MASTER_DEFAULT = (1.0, 2.0, 0.0)
 SLAVE_DEFAULT = (2.0, 5.0, 0.0)
 OPERATOR_DEFAULT = (0.3, 10.0, 100.0)
 PD_DEFAULT = {"Kv_m": 20.0, "Kx_m": 100.0, "Kv_s": 50.0, "Kx_s": 500.0}
+# the channels of the four-channel law with their optional first-order filter Tf_<c>, in the order of the C
+# state array yf[] (the same order as modelgen.teleop_laws.FOUR_CHANNELS)
+FOUR_CHANNEL_FILTERS = (("m", "C_m"), ("s", "C_s"), ("1", "C_1"), ("2", "C_2"), ("3", "C_3"), ("4", "C_4"))
 
 
 @dataclass(frozen=True)
@@ -365,6 +381,10 @@ def _four_channel() -> Component:
         "C4_x": "C_4 on x_s (transparent: -(K_m + Kx_m))",
     }
     params = [_V(k, k, v, "", text[k]) for k, v in g.items()]
+    params += [
+        _V(f"Tf_{c}", f"Tf_{c}", 0.0, "s", f"time constant >= 0 of the low-pass {name}/(1 + Tf_{c} s); 0: none")
+        for c, name in FOUR_CHANNEL_FILTERS
+    ]
     inputs = [
         _V("x_m", "x_m", unit="m", text="master position"),
         _V("v_m", "v_m", unit="m/s", text="master velocity"),
@@ -391,7 +411,7 @@ def _four_channel() -> Component:
             depends_on=("x_m", "v_m", "a_m", "x_s", "v_s", "F_h"),
         ),
     ]
-    title = "four-channel bilateral control (Eqs. 58-59, ERRATA sign of 59)"
+    title = "four-channel bilateral control (Eqs. 58-59, ERRATA sign of 59), optional first-order laws"
     return _build(
         "teleop_four_channel",
         f"1-DOF teleoperator: {title}",
@@ -400,6 +420,7 @@ def _four_channel() -> Component:
         inputs,
         outputs,
         {"law": "four_channel", "title": title, "n_jumps": 0},
+        locals_=[_V("yf", f"yf[{len(FOUR_CHANNEL_FILTERS) - 1}]")],
     )
 
 
