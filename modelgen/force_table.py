@@ -9,7 +9,8 @@ Format (the same rules as the reader in the FMU, ``templates/fmu/teleop_bodies.c
   ``[+-]digits[.digits][e[+-]digits]`` (also ``.5``, ``5.``) with optional spaces or tabs around it;
 - the first non-blank line may be a header: it is one if its first column is not a number (``nan``, ``inf``
   and ``infinity`` count as numbers there, so that they are reported, not skipped);
-- times strictly increasing, times and forces finite, 2 ≤ points ≤ ``max_points``.
+- times strictly increasing, times and forces finite, 2 ≤ points ≤ ``max_points``;
+- at most :data:`MAX_FILE_BYTES` bytes in all (checked before anything else).
 
 Every violation raises :class:`~modelgen.errors.TableError`, one line naming the file, the line and what was
 expected.  :meth:`ForceTable.csv` gives the canonical text shipped in the FMU (header ``time,force``, then
@@ -58,19 +59,25 @@ def check_max_points(max_points: object) -> int:
     return max_points
 
 
-def read_force_table(path: str | Path, max_points: int = MAX_POINTS_LIMIT) -> ForceTable:
-    """Read and validate the CSV file at ``path`` (see the module doc)."""
-    max_points = check_max_points(max_points)
+def read_table_bytes(path: str | Path) -> bytes:
+    """The content of the table file at ``path``, at most :data:`MAX_FILE_BYTES` (TableError otherwise, or if
+    it cannot be read).  The limit is that of the read itself, not of a size looked up before: a file that
+    grows meanwhile, or one with no size (``/dev/zero``, a pipe), is cut off all the same."""
     source = str(path)
-    path = Path(path)
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise TableError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", f"{size} bytes")
-        data = path.read_bytes()
+        with Path(path).open("rb") as file:
+            data = file.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise TableError(source, "<file>", "a readable CSV file", exc.strerror or type(exc).__name__) from None
-    return parse_force_table(data, source, max_points)
+    if len(data) > MAX_FILE_BYTES:
+        raise TableError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", "more")
+    return data
+
+
+def read_force_table(path: str | Path, max_points: int = MAX_POINTS_LIMIT) -> ForceTable:
+    """Read (:func:`read_table_bytes`) and validate the CSV file at ``path`` (see the module doc)."""
+    max_points = check_max_points(max_points)
+    return parse_force_table(read_table_bytes(path), str(path), max_points)
 
 
 def _number(text: str, source: str, line: int, column: int) -> float:

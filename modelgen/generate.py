@@ -119,10 +119,11 @@ def generate(
     return _write_bundle(out, components, fmi, say, 3, steps, files, head)
 
 
-def teleop_components(operator_table: str | Path | None = None) -> list:
+def teleop_components(operator_table: object = None) -> list:
     """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels, controllers.
 
-    ``operator_table``: the CSV file of ``teleop_operator_csv`` (default: the shipped push/hold/release table
+    ``operator_table``: the CSV file of ``teleop_operator_csv`` or an already validated
+    :class:`~modelgen.force_table.ForceTable` (default: the shipped push/hold/release table
     ``examples/operator/push_release.csv``); a bad file raises :class:`~modelgen.errors.TableError`.
     """
     from .fmu.channel import channel_component
@@ -170,14 +171,20 @@ def generate_teleop(
 ) -> dict:
     """Build the teleoperator component FMUs into ``out_dir`` (fmi2/, fmi3/) with a manifest.
 
-    ``operator_table``: CSV file of ``teleop_operator_csv`` (see :func:`teleop_components`); it is validated
-    before anything is written."""
+    ``operator_table``: CSV file of ``teleop_operator_csv`` (see :func:`teleop_components`); it is read once and
+    validated before anything is written.  The manifest's ``operator_table.sha256`` is that of the bytes read
+    and validated (the input file as it was then, like ``source.sha256`` of :func:`generate`), not of the
+    canonical ``resources/force_table.csv`` shipped in the FMU (covered by the FMU's own hash)."""
+    from .force_table import parse_force_table, read_table_bytes
+
     if fmi not in ("2", "3", "both"):
         raise ValueError("fmi must be '2', '3' or 'both'")
     steps = 2 if fmi == "both" else 1
-    components = teleop_components(operator_table)
     head = {}
+    table = None
     if operator_table is not None:
-        path = Path(operator_table)
-        head = {"operator_table": {"path": path.name, "sha256": _sha256(path.read_bytes())}}
+        data = read_table_bytes(operator_table)  # read once: what is validated is what is hashed
+        table = parse_force_table(data, str(operator_table))
+        head = {"operator_table": {"path": Path(operator_table).name, "sha256": _sha256(data)}}
+    components = teleop_components(table)
     return _write_bundle(Path(out_dir), components, fmi, progress or (lambda _msg: None), 1, steps, None, head)

@@ -408,10 +408,12 @@ def four_channel_torques(sig: dict, g: dict, y: dict | None = None) -> tuple[flo
 
 
 def first_order_step(y: float, u: float, T: float, h: float) -> float:
-    """The exact solution of T ẏ = u − y after a step h with u held: y + (1 − e^{−h/T})(u − y) (``expm1``, no
-    cancellation for h ≪ T); T = 0: y = u (no filter)."""
+    """The exact solution of T ẏ = u − y after a step h with u held, u + (y − u) e^{−h/T}; T = 0: y = u (no
+    filter).  With a = 1 − e^{−h/T} (``expm1``): y + a (u − y) while a ≤ ½ (no cancellation for h ≪ T), else
+    u + (y − u) e^{−h/T} (no cancellation when |y| ≫ |u| and a rounds to 1 for h ≫ T) — the FMU's arithmetic."""
     if T > 0.0:
-        return y - math.expm1(-h / T) * (u - y)
+        a = -math.expm1(-h / T)
+        return y + a * (u - y) if a <= 0.5 else u + (y - u) * math.exp(-h / T)
     return u
 
 

@@ -5,7 +5,10 @@ The generator validates the table (one-line errors naming file and line) and shi
 FMI 3: a directory path) when initialization mode is entered, checks it again by the same rules and
 interpolates linearly (held outside the table).  Checked here: F_h* against numpy.interp, fmpy validate,
 byte-identical regeneration, bad tables on the Python side and (edited or removed after the build) in the FMU,
-resource locations with spaces and in the other URI forms, the host's decimal point, gcc and clang builds.
+resource locations with spaces and in the other URI forms, the host's decimal point, gcc and clang builds; the
+reader's limits (MAX_FILE_BYTES, also for /dev/zero; the byte order mark outside the line length) and order of
+checks against the generator's, its messages (the reason first, long paths cut to their end, bytes outside
+printable ASCII escaped), and the manifest's hash of the table as validated.
 """
 
 from __future__ import annotations
@@ -40,7 +43,14 @@ from modelgen.cli import main
 from modelgen.errors import TableError
 from modelgen.fmu.build import CFLAGS, build_fmu
 from modelgen.fmu.teleop_bodies import DEFAULT_OPERATOR_TABLE, human_operator_component
-from modelgen.force_table import LINE_MAX, force_table_from_rows, parse_force_table, read_force_table
+from modelgen.force_table import (
+    LINE_MAX,
+    MAX_FILE_BYTES,
+    force_table_from_rows,
+    parse_force_table,
+    read_force_table,
+    read_table_bytes,
+)
 from modelgen.generate import teleop_components
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
@@ -170,6 +180,13 @@ def _fails_to_initialize(op: Op, capsys) -> str:
     op.fmu.terminate()
     op.fmu.freeInstance()
     return capsys.readouterr().out
+
+
+def _error_line(log: str) -> str:
+    """The message of the model (the first one logged; each is one line)."""
+    lines = [line for line in log.splitlines() if line.startswith(f"[ERROR] {MODEL}")]
+    assert lines, log
+    return lines[0]
 
 
 def _check_interpolation(op: Op, times) -> list[float]:
@@ -364,14 +381,14 @@ def test_cli_operator_table(tmp_path, capsys):
 @pytest.mark.parametrize("name,content,field,words", BAD, ids=[b[0] for b in BAD])
 def test_bad_resource_fails_initialization_with_a_logged_error(built, version, tmp_path, capsys, name, content,
                                                                field, words):  # fmt: skip
-    """The same bad tables written into the FMU after the build: the FMU's own checks name the same line."""
+    """The same bad tables written into the FMU after the build: the FMU's own checks name the same line (the
+    reason first, the file last)."""
     fmu = _rezip(built[version], tmp_path / f"{name}.fmu", content)
     log = _fails_to_initialize(Op(_extract(fmu, tmp_path / "x")), capsys)
-    assert f"[ERROR] {MODEL}: " in log, log
-    where = "expected at least 2 points" if field == "<table>" else f"force_table.csv: {field}"
-    assert where in log, log
-    if field != "<table>":
-        assert words.split()[-1] in log, log
+    line = _error_line(log)
+    assert line.startswith(f"[ERROR] {MODEL}: force table {field}: expected "), log
+    assert line.endswith(f"(file {tmp_path}/x/resources/force_table.csv)"), log
+    assert words.split()[-1] in line, log
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -391,11 +408,13 @@ def test_more_points_than_the_capacity_fail_initialization(built, version, tmp_p
 def test_removed_or_garbage_resource_fails_initialization(built, version, tmp_path, capsys):
     fmu = _rezip(built[version], tmp_path / "none.fmu", None)
     log = _fails_to_initialize(Op(_extract(fmu, tmp_path / "x")), capsys)
-    assert f"[ERROR] {MODEL}: cannot open the force table " in log and "force_table.csv: No such file" in log, log
+    line = _error_line(log)
+    assert line.startswith(f"[ERROR] {MODEL}: force table <file>: expected a readable CSV file, got No such file")
+    assert line.endswith("/x/resources/force_table.csv)"), log
     garbage = bytes(np.random.default_rng(0).integers(0, 256, 3000, dtype=np.uint8))
     fmu = _rezip(built[version], tmp_path / "garbage.fmu", garbage)
     log = _fails_to_initialize(Op(_extract(fmu, tmp_path / "y")), capsys)
-    assert f"[ERROR] {MODEL}: " in log and "force_table.csv: line " in log, log
+    assert f"[ERROR] {MODEL}: force table line " in log, log
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -539,3 +558,199 @@ def test_sources_compile_standalone(built, compiler, tmp_path):
         assert proc.returncode == 0, f"{compiler} FMI {version}: {proc.stderr}"
         model_c = (src / "model.c").read_text()
         assert "malloc" not in model_c and "calloc" not in model_c
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the reader's limits and its messages: reason first, paths cut to their end, bytes escaped, the generator's order
+
+
+def _unzipped_with(fmu: Path, dest: Path, content: bytes | None) -> Path:
+    """``fmu`` extracted into ``dest`` with ``content`` as its table (``None``: left as shipped)."""
+    _extract(fmu, dest)
+    if content is not None:
+        (dest / RESOURCE).write_bytes(content)
+    return dest
+
+
+def _location(version: int, directory: bytes) -> bytes:
+    """The resource location of ``directory`` (bytes) as handed to the FMU: a file URI (FMI 2) or the path."""
+    return b"file://" + urllib.parse.quote_from_bytes(directory).encode() if version == 2 else directory
+
+
+def _deep_directory(root: Path, length: int) -> Path:
+    """A directory below ``root`` whose absolute path has ``length`` bytes."""
+    path = str(root)
+    while len(path) < length:
+        path += "/" + "d" * min(200, length - len(path) - 1)
+    assert len(path) == length
+    os.makedirs(path)
+    return Path(path)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_long_resource_path_does_not_hide_the_reason(built, version, tmp_path, capsys):
+    """Paths up to FMU_PATH_MAX (4096 with the NUL) against a log buffer of 512: the reason comes first and only
+    the end of the path is shown (after "..."), so the message is whole and says what is wrong."""
+    unzipped = _extract(built[version], tmp_path / "x")
+    deep = _deep_directory(tmp_path / "deep", 4079)  # + "/force_table.csv": 4095 bytes, the longest path
+    (deep / "force_table.csv").write_bytes(b"0,0\n1,nan\n")
+    line = _error_line(_fails_to_initialize(Op(unzipped, _location(version, bytes(deep))), capsys))
+    assert line.startswith(f"[ERROR] {MODEL}: force table line 2, force: expected a finite decimal number"), line
+    tail = line[line.index("(file ...") + len("(file ...") : -1]
+    assert 150 < len(tail) < 210 and str(deep / "force_table.csv").endswith(tail), line
+    assert line.endswith("dddd/force_table.csv)") and len(line) < 511, line
+    deeper = _deep_directory(tmp_path / "deeper", 4080)  # one byte more: the path does not fit
+    line = _fails_to_initialize(Op(unzipped, _location(version, bytes(deeper))), capsys).splitlines()[0]
+    assert line.startswith("[ERROR] cannot locate resource file 'force_table.csv': its path is too long"), line
+    assert "(resource location '..." in line and line.endswith("dddd')") and len(line) < 511, line
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_logged_paths_and_excerpts_are_escaped_on_one_line(built, version, tmp_path, capsys):
+    """A resource directory with LF, ESC and 0xFF in its name (URI: %0A, %1B, %FF) and a field with ESC in the
+    table: one line each, every byte outside printable ASCII written \\xNN."""
+    unzipped = _extract(built[version], tmp_path / "x")
+    odd = os.fsencode(tmp_path) + b"/a\nb\x1bc\xffd"
+    os.mkdir(odd)
+    with open(odd + b"/force_table.csv", "wb") as f:
+        f.write(b"0,0\n1,\x1b[31mX\n")
+    if version == 2:
+        assert b"/a%0Ab%1Bc%FFd" in _location(version, odd)
+    log = _fails_to_initialize(Op(unzipped, _location(version, odd)), capsys)
+    line = _error_line(log)
+    assert line == (
+        f"[ERROR] {MODEL}: force table line 2, force: expected a finite decimal number (a force in N), got "
+        rf"'\x1b[31mX' (file {tmp_path}/a\x0ab\x1bc\xffd/force_table.csv)"
+    ), log
+    assert all(c.isprintable() for c in log.replace("\n", "")) and log.count("\n") == 2, log  # + the state error
+    log = _fails_to_initialize(Op(unzipped, _location(version, odd + b"/no\nsuch")), capsys)
+    line = _error_line(log)
+    assert "expected a readable CSV file, got No such file" in line and r"c\xffd/no\x0asuch/force_table.csv)" in line
+    assert log.count("\n") == 2, log
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_directory_as_the_table_says_why(built, version, tmp_path, capsys):
+    unzipped = _extract(built[version], tmp_path / "x")
+    (unzipped / RESOURCE).unlink()
+    (unzipped / RESOURCE).mkdir()
+    line = _error_line(_fails_to_initialize(Op(unzipped), capsys))
+    assert line.startswith(f"[ERROR] {MODEL}: force table <file>: expected a readable CSV file, got Is a directory")
+    with pytest.raises(TableError, match=r"force_table\.csv: <file>: expected a readable CSV file, got Is a dir"):
+        read_force_table(unzipped / RESOURCE)
+
+
+# (name, content): the generator and the FMU accept or reject each alike, naming the same line
+EDGES = [
+    ("bom_512", b"\xef\xbb\xbf0," + b"0" * 510 + b"\n1,1\n"),  # the byte order mark is not part of the line
+    ("bom_513", b"\xef\xbb\xbf0," + b"0" * 511 + b"\n1,1\n"),
+    ("bom_512_crlf", b"\xef\xbb\xbf0," + b"0" * 510 + b"\r\n1,1\r\n"),
+    ("bom_only_line", b"\xef\xbb\xbf\r\n0,0\n1,1\n"),
+    ("bom_header", b"\xef\xbb\xbftime,force\n0,0\n1,1\n"),
+    ("bom_not_first", b"0,0\n\xef\xbb\xbf1,1\n"),
+    ("len_512", b"0,0\n1," + b"0" * 510 + b"\n"),
+    ("len_512_cr", b"0,0\n1," + b"0" * 510 + b"\r\n"),
+    ("len_513", b"0,0\n1," + b"0" * 511 + b"\n"),
+    ("len_512_two_cr", b"0,0\n1," + b"0" * 510 + b"\r\r\n"),
+    ("long_1e5", b"0,0\n1," + b"1" * 100_000 + b"\n"),
+    ("nul_after_512", b"0,0\n1," + b"0" * 600 + b"\x00\n"),  # NUL before length, as in Python
+    ("cr_only", b"time,force\r0,0\r1,1\r"),
+    ("no_final_newline", b"0,0\n1,1"),
+    ("tiny_value", b"0,0\n1,1e-400\n"),
+    ("control_in_field", b"0,0\n1,\x1b[31mX\n"),
+    ("latin1_junk", b"0,0\n\xff\xfe,1\n"),
+    ("utf8_header", "temps,força\n0,0\n1,1\n".encode()),
+    ("vertical_tab", b"0,0\n1,\x0b1\n"),
+    ("trailing_junk", b"0,0\n1,0.5x\n"),  # rejected by the tokenizer: strtod never sees it
+]
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("name,content", EDGES, ids=[e[0] for e in EDGES])
+def test_the_fmu_and_the_generator_agree_on_edge_cases(built, version, tmp_path, capsys, name, content):
+    try:
+        table = parse_force_table(content, name)
+    except TableError as err:
+        table, field, got = None, err.field, err.got
+    op = Op(_unzipped_with(built[version], tmp_path / "x", content))
+    if table is None:
+        line = _error_line(_fails_to_initialize(op, capsys))
+        assert line.startswith(f"[ERROR] {MODEL}: force table {field}: expected "), (line, field)
+        if "characters" in line:
+            assert line.split(" (file ")[0].endswith(f"got {got}"), (line, got)
+    else:
+        op.start()
+        op.step_to(table.times[-1])
+        assert op.get("F_h_star")[0] == table.forces[-1]
+        op.close()
+
+
+def test_bom_512_is_accepted_by_the_fmu(built, tmp_path):
+    """The reviewer's case: a BOM and a line of 512 characters is a valid table (the BOM does not count)."""
+    op = Op(_unzipped_with(built[2], tmp_path / "x", EDGES[0][1])).start()
+    op.step_to(1.0)
+    assert op.get("F_h_star")[0] == 1.0
+    op.close()
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_the_fmu_reads_at_most_max_file_bytes(built, version, tmp_path, capsys):
+    """A table of more than MAX_FILE_BYTES bytes (valid lines followed by blank ones) is rejected by both, before
+    its lines; one of exactly MAX_FILE_BYTES is fine; /dev/zero (endless, no size) ends with the same error."""
+    head = b"0,0\n1,1\n"
+    exact = head + b"\n" * (MAX_FILE_BYTES - len(head))
+    big = exact + b"\n"
+    broken = b"0,0\nx,1\n" + b"\n" * MAX_FILE_BYTES  # a bad line as well: the size is what is reported
+    expected = f"[ERROR] {MODEL}: force table <file>: expected at most {MAX_FILE_BYTES} bytes, got more (file "
+    for k, content in enumerate((big, broken)):
+        (tmp_path / "t.csv").write_bytes(content)
+        with pytest.raises(TableError, match=f"t.csv: <file>: expected at most {MAX_FILE_BYTES} bytes, got more"):
+            read_force_table(tmp_path / "t.csv")
+        op = Op(_unzipped_with(built[version], tmp_path / f"x{k}", content))
+        assert _error_line(_fails_to_initialize(op, capsys)).startswith(expected)
+    op = Op(_unzipped_with(built[version], tmp_path / "y", exact)).start()
+    op.step_to(1.0)
+    assert op.get("F_h_star")[0] == 1.0
+    op.close()
+    unzipped = _extract(built[version], tmp_path / "z")
+    (unzipped / RESOURCE).unlink()
+    (unzipped / RESOURCE).symlink_to("/dev/zero")
+    assert _error_line(_fails_to_initialize(Op(unzipped), capsys)).startswith(expected)
+
+
+def test_read_limit_is_that_of_the_read(tmp_path, monkeypatch):
+    """The size is not looked up before reading: a file that grew after its size was taken (here: stat says 0)
+    is cut off at MAX_FILE_BYTES + 1 bytes all the same."""
+    path = tmp_path / "grown.csv"
+    path.write_bytes(b"0,0\n1,1\n" + b"\n" * MAX_FILE_BYTES)
+    real_stat = Path.stat
+    monkeypatch.setattr(Path, "stat", lambda self, **kw: os.stat_result((0,) * 10) if self == path else real_stat(self))
+    assert path.stat().st_size == 0
+    with pytest.raises(TableError, match=f"grown.csv: <file>: expected at most {MAX_FILE_BYTES} bytes, got more"):
+        read_force_table(path)
+    with pytest.raises(TableError, match=f"grown.csv: <file>: expected at most {MAX_FILE_BYTES} bytes"):
+        read_table_bytes(path)
+
+
+def test_the_manifest_hashes_the_validated_bytes(tmp_path, monkeypatch):
+    """generate-teleop reads the table once: the manifest's operator_table.sha256 is that of the bytes validated
+    (the input as read), even if the file is removed right after (before: a second read, a traceback)."""
+    import hashlib
+
+    import modelgen.generate as generate
+
+    path = tmp_path / "mine.csv"
+    data = b"t,F\r\n0,0\r\n0.5,3\r\n1,0\r\n"
+    path.write_bytes(data)
+    original = generate.teleop_components
+
+    def then_remove(table):
+        comps = original(table)
+        path.unlink()  # gone after validation, before the manifest is written
+        return comps
+
+    monkeypatch.setattr(generate, "teleop_components", then_remove)
+    manifest = generate.generate_teleop(tmp_path / "out", fmi="3", operator_table=path)
+    assert manifest["operator_table"] == {"path": "mine.csv", "sha256": hashlib.sha256(data).hexdigest()}
+    with zipfile.ZipFile(tmp_path / "out" / f"{MODEL}.fmu") as zf:
+        assert zf.read(RESOURCE) == parse_force_table(data).csv()  # what was validated is what is shipped

@@ -233,22 +233,47 @@ SIGNALS = ("x_m", "v_m", "a_m", "x_s", "v_s", "a_s", "F_h", "F_e")
 @pytest.mark.parametrize("version", VERSIONS)
 def test_four_channel_first_order_laws_match_reference(built, version):
     """Random gains, time constants (two channels unfiltered), held inputs and uneven steps: the FMU equals
-    the reference (outputs and exact filter update) to 1e-10."""
+    the reference (outputs and exact filter update) bit for bit; the steps take both branches of the update
+    (a = 1 − e^{−h/T} below and above ½)."""
     rng = np.random.default_rng(31)
     gains = dict(zip(FOUR_KEYS, rng.uniform(-3.0, 3.0, len(FOUR_KEYS))))
     T = dict(zip(tl.FOUR_CHANNELS, (0.02, 0.0, 0.005, 0.3, 0.0, 1e-4)))  # Tf_4 << h: passes almost at once
     gains.update({f"Tf_{c}": v for c, v in T.items()})
     fmu = FmuDriver(built["four_channel", version], gains)
     y = tl.four_channel_filter_state()
+    branches = set()
     for _ in range(N_STEPS):
         sig = dict(zip(SIGNALS, rng.uniform(-2.0, 2.0, 8)))
         fmu.set(sig)
-        np.testing.assert_allclose(fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains, y), atol=1e-10)
+        np.testing.assert_array_equal(fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains, y))
         h = float(rng.uniform(0.2, 2.0) * H)
         fmu.step(h)
         y = tl.four_channel_filter_step(sig, gains, y, h)
-        np.testing.assert_allclose(fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains, y), atol=1e-10)
+        branches |= {-math.expm1(-h / T[c]) <= 0.5 for c in tl.FOUR_CHANNELS if T[c] > 0.0}
+        np.testing.assert_array_equal(fmu.get(["tau_m", "tau_s"]), tl.four_channel_torques(sig, gains, y))
     fmu.close()
+    assert branches == {True, False}
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_four_channel_filter_is_exact_for_steps_much_longer_than_tf(built, version):
+    """h = 1000 Tf: e^{−h/T} underflows next to 1, so the filter passes its input on, exactly — also after a
+    huge previous input (y = 1e16, then u = 1: y + a (u − y) with a rounded to 1 cancels to 0; the update takes
+    u + (y − u) e^{−h/T} = 1).  The FMU and the reference agree."""
+    T, h = 1e-6, 1e-3
+    start = dict.fromkeys(FOUR_KEYS, 0.0)
+    start.update({"C2": 1.0, "Tf_2": T})
+    fmu = FmuDriver(built["four_channel", version], start)
+    y = 0.0
+    for u in (1e16, 1.0, -3.0, 0.1, 0.0, 7e-300):
+        fmu.set({"F_e": u})
+        fmu.step(h)
+        y = tl.first_order_step(y, u, T, h)
+        assert y == u
+        assert -fmu.get(["tau_m"])[0] == u  # tau_m = -C_2 F_e, filtered
+    fmu.close()
+    assert tl.first_order_step(1e16, 1.0, T, h) == 1.0
+    assert tl.first_order_step(0.0, 1.0, 0.037, 1e-3) == -math.expm1(-1e-3 / 0.037)  # h << T: the expm1 form
 
 
 # one unit gain per channel: (gain, input signal, output, sign of the channel in Eqs. 58-59)

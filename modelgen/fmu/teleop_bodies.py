@@ -81,6 +81,7 @@ from pathlib import Path
 
 from ..force_table import (
     LINE_MAX,
+    MAX_FILE_BYTES,
     MAX_POINTS_LIMIT,
     ForceTable,
     check_max_points,
@@ -293,6 +294,7 @@ def human_operator_component(
             "n_table": K,
             "table_file": TABLE_RESOURCE,
             "line_max": LINE_MAX,
+            "max_file_bytes": MAX_FILE_BYTES,
         },
         stop_time=stop,
         locals_=locals_,

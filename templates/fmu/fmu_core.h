@@ -39,6 +39,10 @@ typedef enum {
 /* Longest resource location / resource file path (bytes, with the final NUL). */
 #define FMU_PATH_MAX 4096
 
+/* A buffer for fmu_printable of a path in a log message (bytes, with the final NUL): its last 200 or so
+ * characters, so that a message with a path still fits fmu_log's buffer (512 bytes). */
+#define FMU_PRINTABLE_PATH 208
+
 /* How the resource location was given (FmuInstance.resource_kind). */
 typedef enum { RESOURCE_NONE = 0, RESOURCE_URI = 1, RESOURCE_DIRECTORY = 2, RESOURCE_TOO_LONG = 3 } FmuResourceKind;
 
@@ -98,7 +102,13 @@ FmuInstance *fmu_instantiate(const char *name, const char *token, const char *re
  * path does not fit. */
 FmuStatus fmu_resource_file(FmuInstance *instance, const char *file, char *path, size_t size);
 void fmu_free(FmuInstance *instance);
+/* Format a message (at most 511 bytes: put the reason before any path) and hand it to the host logger. */
 void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category, const char *format, ...);
+/* text (a path, an excerpt of a file; NULL: "(null)") made fit for a one-line log message, into out[size]
+ * (size >= 4): printable ASCII as is, every other byte (control characters such as LF or ESC, DEL, bytes >= 0x80)
+ * as \xNN.  If that is longer than size - 1 bytes, the end is kept with "..." before it (keep_tail, for a path)
+ * or the start with "..." after it.  Returns out. */
+const char *fmu_printable(char *out, size_t size, const char *text, int keep_tail);
 int fmu_allowed(FmuInstance *instance, const char *function, int states);
 FmuStatus fmu_setup(FmuInstance *instance, double start_time);
 FmuStatus fmu_enter_initialization(FmuInstance *instance);
