@@ -7,6 +7,7 @@ from pathlib import Path
 
 import fmpy
 import numpy as np
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.model_description import read_model_description
@@ -57,6 +58,9 @@ class FmuDriver:
         self.t += h
 
     def close(self) -> None:
-        self.fmu.terminate()
+        try:
+            self.fmu.terminate()
+        except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
+            pass
         self.fmu.freeInstance()
         shutil.rmtree(self.unzipped, ignore_errors=True)

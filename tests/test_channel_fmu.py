@@ -108,7 +108,10 @@ class Channel:
         self.t += h
 
     def close(self) -> None:
-        self.fmu.terminate()
+        try:
+            self.fmu.terminate()
+        except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
+            pass
         self.fmu.freeInstance()
 
 
@@ -342,7 +345,8 @@ def _fails_initialization(built: Built, params: dict) -> None:
     assert err.value.status == 3
     with pytest.raises(FMICallException):
         ch.step()
-    ch.fmu.terminate()
+    with pytest.raises(FMICallException):  # Terminate is refused after an error (FMI 2 and 3)
+        ch.fmu.terminate()
     ch.fmu.freeInstance()
 
 

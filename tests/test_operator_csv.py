@@ -148,7 +148,10 @@ class Op:
             self.t = t
 
     def close(self) -> None:
-        self.fmu.terminate()
+        try:
+            self.fmu.terminate()
+        except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
+            pass
         self.fmu.freeInstance()
 
 
@@ -177,7 +180,8 @@ def _fails_to_initialize(op: Op, capsys) -> str:
     assert err.value.status == 3
     with pytest.raises(FMICallException):  # in the error state: no way on to step mode
         op.fmu.exitInitializationMode()
-    op.fmu.terminate()
+    with pytest.raises(FMICallException):  # Terminate is refused after an error (FMI 2 and 3)
+        op.fmu.terminate()
     op.fmu.freeInstance()
     return capsys.readouterr().out
 
@@ -622,11 +626,12 @@ def test_logged_paths_and_excerpts_are_escaped_on_one_line(built, version, tmp_p
         f"[ERROR] {MODEL}: force table line 2, force: expected a finite decimal number (a force in N), got "
         rf"'\x1b[31mX' (file {tmp_path}/a\x0ab\x1bc\xffd/force_table.csv)"
     ), log
-    assert all(c.isprintable() for c in log.replace("\n", "")) and log.count("\n") == 2, log  # + the state error
+    # + the state errors of the refused ExitInitializationMode and Terminate
+    assert all(c.isprintable() for c in log.replace("\n", "")) and log.count("\n") == 3, log
     log = _fails_to_initialize(Op(unzipped, _location(version, odd + b"/no\nsuch")), capsys)
     line = _error_line(log)
     assert "expected a readable CSV file, got No such file" in line and r"c\xffd/no\x0asuch/force_table.csv)" in line
-    assert log.count("\n") == 2, log
+    assert log.count("\n") == 3, log
 
 
 @pytest.mark.parametrize("version", VERSIONS)

@@ -120,7 +120,10 @@ class Sim:
             self.step(t - self.t)
 
     def close(self) -> None:
-        self.fmu.terminate()
+        try:
+            self.fmu.terminate()
+        except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
+            pass
         self.fmu.freeInstance()
 
 
@@ -417,7 +420,8 @@ def test_bad_parameters_fail_initialization(fmus, key, bad, version):
     with pytest.raises(FMICallException) as err:
         sim.fmu.exitInitializationMode()
     assert err.value.status == 3
-    sim.fmu.terminate()
+    with pytest.raises(FMICallException):  # Terminate is refused after an error (FMI 2 and 3)
+        sim.fmu.terminate()
     sim.fmu.freeInstance()
 
 
@@ -543,6 +547,7 @@ def test_solved_inertial_loop_converges_for_a_heavy_operator(fmus, tmp_path):
         r = cosim.run(cosim.load_system(path))
         M, B, K = LOOP["M_m"] + heavy["M_h"], LOOP["B_m"] + heavy["B_h"], LOOP["K_m"] + heavy["K_h"]
         A, f = heavy["amplitude"], heavy["frequency"]
+
         def rhs(t, y, A=A, f=f, B=B, K=K, M=M):
             return [y[1], (A * math.sin(2 * math.pi * f * t) - B * y[1] - K * y[0]) / M]
 
@@ -561,3 +566,57 @@ def test_solved_inertial_loop_converges_for_a_heavy_operator(fmus, tmp_path):
         Fh -= heavy["K_h"] * r["master.x_m"]
         np.testing.assert_allclose(r["operator.F_h"], Fh, atol=1e-9)
     assert errors[1] < 1e-3 and 1.8 < errors[0] / errors[1] < 2.2, errors
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_terminate_follows_the_state_machine(fmus, version):
+    """FMI 2 (slaveInitialized) and FMI 3 (Step Mode): Terminate is allowed after initialization only; in
+    Initialization Mode and after an error it is refused with fmi2Error/fmi3Error and a log message, and Reset
+    brings the instance back."""
+    messages = []
+
+    def collect(*args):
+        messages.append(args[-1].decode() if isinstance(args[-1], bytes) else str(args[-1]))
+
+    built = fmus["master", version]
+    md = read_model_description(str(built.path))
+    cls = FMU3Slave if version == 3 else FMU2Slave
+    fmu = cls(
+        guid=md.guid, unzipDirectory=built.unzipped, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="m"
+    )
+    if version == 3:
+        fmu.instantiate(logMessage=lambda _env, _status, _cat, message: collect(message))
+        fmu.enterInitializationMode(startTime=0.0)
+    else:
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    with pytest.raises(FMICallException) as err:
+        fmu.terminate()
+    assert err.value.status == 3
+    with pytest.raises(FMICallException):  # an error puts the instance in the error state: only Reset/Free now
+        fmu.exitInitializationMode()
+    fmu.reset()
+    if version == 3:
+        fmu.enterInitializationMode(startTime=0.0)
+    else:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    with pytest.raises(FMICallException):
+        fmu.exitInitializationMode()  # a call in the wrong state: error state
+    with pytest.raises(FMICallException):
+        fmu.terminate()
+    fmu.reset()
+    if version == 3:
+        fmu.enterInitializationMode(startTime=0.0)
+    else:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    fmu.terminate()
+    fmu.freeInstance()
+    if version == 3:
+        assert any("Terminate must not be called in state" in m for m in messages), messages

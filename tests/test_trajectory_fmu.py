@@ -271,7 +271,10 @@ class Trajectory:
         return np.array(reached), np.array(values)
 
     def close(self) -> None:
-        self.fmu.terminate()
+        try:
+            self.fmu.terminate()
+        except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
+            pass
         self.fmu.freeInstance()
 
 
@@ -434,7 +437,8 @@ def test_bad_parameters_fail_initialization(fmus, kind, bad, version):
     assert err.value.status == 3  # fmi2Error / fmi3Error
     with pytest.raises(FMICallException):
         traj.fmu.doStep(currentCommunicationPoint=traj.t, communicationStepSize=H)
-    traj.fmu.terminate()
+    with pytest.raises(FMICallException):  # Terminate is refused after an error (FMI 2 and 3)
+        traj.fmu.terminate()
     traj.fmu.freeInstance()
 
 

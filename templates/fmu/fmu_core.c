@@ -261,7 +261,8 @@ FmuStatus fmu_exit_initialization(FmuInstance *instance) {
 }
 
 FmuStatus fmu_terminate(FmuInstance *instance) {
-    if (!fmu_allowed(instance, "Terminate", STATE_STEP_COMPLETE | STATE_INITIALIZATION | STATE_ERROR)) return FMU_ERROR;
+    /* FMI 2 (slaveInitialized) and FMI 3 (Step Mode): not in Initialization Mode, not after an error */
+    if (!fmu_allowed(instance, "Terminate", STATE_STEP_COMPLETE)) return FMU_ERROR;
     instance->state = STATE_TERMINATED;
     return FMU_OK;
 }
