@@ -2,7 +2,8 @@
 
 * ``cosim run SYSTEM [--stop-time T] [--step H] [--out DIR]``: runs a co-simulation (compact YAML
   system or SSP ``.ssd``), writes ``DIR/<system>.csv`` and ``DIR/<system>.npz`` and prints a run summary;
-* ``cosim export-ssp SYSTEM.yaml OUT.ssd``;
+* ``cosim export-ssp SYSTEM OUT.ssd|OUT.ssp``: an SSP 1.0 description (FMUs by relative path) or a
+  self-contained SSP package (the FMUs inside, under ``resources/``);
 * ``cosim plot RESULT [--out PNG]``: a PNG of a result (``.csv`` or ``.npz`` from ``cosim run``),
   default ``RESULT`` with the suffix ``.png``;
 * ``cosim report [--systems DIR] [--out DIR] [--only NAME ...]``: runs every scenario of DIR
@@ -33,11 +34,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     run_p.add_argument("--quiet", action="store_true", help="no progress bar")
     ssp_p = sub.add_parser(
         "export-ssp",
-        help="write a system as an SSP 1.0 .ssd",
-        description="Convert a compact YAML system to an SSP 1.0 System Structure Description.",
+        help="write a system as an SSP 1.0 .ssd, or as a self-contained .ssp package",
+        description="Convert a system to an SSP 1.0 System Structure Description (OUT.ssd, FMUs by relative "
+        "path) or to an SSP package (OUT.ssp: a zip with SystemStructure.ssd and the FMUs under resources/).",
     )
     ssp_p.add_argument("system", metavar="SYSTEM")
-    ssp_p.add_argument("out", metavar="OUT.ssd")
+    ssp_p.add_argument("out", metavar="OUT.ssd|OUT.ssp")
     plot_p = sub.add_parser(
         "plot",
         help="plot a result (.csv or .npz written by `cosim run`) as a PNG",
@@ -71,9 +73,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         system = load_system(args.system)
         if args.command == "export-ssp":
-            from .ssp import write_ssd
+            from .ssp import write_ssd, write_ssp
 
-            print(write_ssd(system, args.out))
+            print((write_ssp if str(args.out).lower().endswith(".ssp") else write_ssd)(system, args.out))
             return 0
         if args.stop_time is not None:
             if not args.stop_time > 0:

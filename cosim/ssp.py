@@ -40,6 +40,17 @@ def write_ssd(system: System, path: str | Path) -> Path:
     import os
 
     path = Path(path)
+    where = path.parent.resolve()
+    root = _ssd_tree(system, {n: os.path.relpath(c.fmu, where) for n, c in system.components.items()})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    ET.ElementTree(root).write(tmp, encoding="UTF-8", xml_declaration=True)
+    tmp.replace(path)
+    return path
+
+
+def _ssd_tree(system: System, sources: dict[str, str]) -> ET.Element:
+    """The ``ssd:SystemStructureDescription`` of ``system``, component ``n`` referring to ``sources[n]``."""
     head = {"version": "1.0", "name": system.name}
     if system.description:
         head["description"] = system.description  # ssc:ABaseElement: a human-readable description
@@ -47,11 +58,10 @@ def write_ssd(system: System, path: str | Path) -> Path:
     sys_el = ET.SubElement(root, _q(SSD, "System"), {"name": system.name})
     elements = ET.SubElement(sys_el, _q(SSD, "Elements"))
     for comp in system.components.values():
-        rel = os.path.relpath(comp.fmu, path.parent.resolve())
         el = ET.SubElement(
             elements,
             _q(SSD, "Component"),
-            {"name": comp.name, "type": "application/x-fmu-sharedlibrary", "source": rel},
+            {"name": comp.name, "type": "application/x-fmu-sharedlibrary", "source": sources[comp.name]},
         )
         connectors = ET.SubElement(el, _q(SSD, "Connectors"))
         names = [(c.src_var, "output") for c in system.connections if c.src == comp.name]
@@ -96,17 +106,82 @@ def write_ssd(system: System, path: str | Path) -> Path:
         },
     )
     ET.indent(root)
+    return root
+
+
+def write_ssp(system: System, path: str | Path) -> Path:
+    """Write ``system`` as a self-contained SSP 1.0 package (``.ssp``, a zip): ``SystemStructure.ssd`` with the
+    components' FMUs under ``resources/`` (one copy per FMU file, referred to as ``resources/<name>.fmu``).
+    Deterministic bytes (fixed entry order, time stamps and permissions); written to a temporary file, then
+    renamed."""
+    import zipfile
+
+    path = Path(path)
+    names: dict[Path, str] = {}
+    for comp in system.components.values():
+        if comp.fmu not in names:
+            stem, k = comp.fmu.stem, 1
+            name = f"{stem}.fmu"
+            while name in names.values():  # two different files with one name
+                k += 1
+                name = f"{stem}_{k}.fmu"
+            names[comp.fmu] = name
+    root = _ssd_tree(system, {n: f"resources/{names[c.fmu]}" for n, c in system.components.items()})
+    ssd = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+    entries = [("SystemStructure.ssd", ssd), *sorted((f"resources/{n}", f.read_bytes()) for f, n in names.items())]
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
-    ET.ElementTree(root).write(tmp, encoding="UTF-8", xml_declaration=True)
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, data in entries:
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.external_attr = 0o644 << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            zf.writestr(info, data)
     tmp.replace(path)
     return path
 
 
-def read_ssd(path: str | Path) -> System:
-    """Read an SSP 1.0 ``.ssd`` (the subset written by :func:`write_ssd`)."""
+MAX_SSP_BYTES = 1 << 30  # unpacked size limit of an .ssp
+
+
+def read_ssp(path: str | Path) -> System:
+    """Read an SSP 1.0 package: unpack it into a temporary folder (removed when the process ends; entries with
+    absolute paths or ``..`` are refused, as are archives over :data:`MAX_SSP_BYTES` unpacked) and read its
+    ``SystemStructure.ssd``."""
+    import atexit
+    import shutil
+    import tempfile
+    import zipfile
+
     path = Path(path)
     source = str(path)
+    if not path.is_file():
+        raise SystemError_(source, "<file>", "an existing .ssp file")
+    try:
+        zf = zipfile.ZipFile(path)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise SystemError_(source, "<zip>", "an SSP package (a zip archive)", str(exc)) from None
+    with zf:
+        infos = zf.infolist()
+        names = [i.filename for i in infos]
+        if "SystemStructure.ssd" not in names:
+            raise SystemError_(source, "SystemStructure.ssd", "the package's system structure description")
+        for name in names:
+            parts = Path(name).parts
+            if name.startswith(("/", "\\")) or ".." in parts or (parts and ":" in parts[0]):
+                raise SystemError_(source, name, "a relative entry inside the package")
+        if sum(i.file_size for i in infos) > MAX_SSP_BYTES:
+            raise SystemError_(source, "<zip>", f"at most {MAX_SSP_BYTES} bytes unpacked")
+        folder = Path(tempfile.mkdtemp(prefix="cosim-ssp-"))
+        atexit.register(shutil.rmtree, folder, True)
+        zf.extractall(folder)
+    return read_ssd(folder / "SystemStructure.ssd", source=f"{source}!SystemStructure.ssd")
+
+
+def read_ssd(path: str | Path, source: str | None = None) -> System:
+    """Read an SSP 1.0 ``.ssd`` (the subset written by :func:`write_ssd`); ``source`` names it in errors."""
+    path = Path(path)
+    source = source or str(path)
     if not path.is_file():
         raise SystemError_(source, "<file>", "an existing .ssd file")
     text = path.read_text(encoding="utf-8")

@@ -73,21 +73,19 @@ def test_shipped_ssd_is_valid_ssp_and_equals_its_yaml(yaml_path, tmp_path):
     assert a.record == b.record
 
 
-def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch):
-    """FMPy reads the shipped scenario (d) wave-variable ``.ssd`` (packed as SystemStructure.ssd, byte for byte)
-    and runs it with its own master, a Jacobi scheme that starts the connectors at 0 and solves no algebraic
-    loops (this system has none; the operator starts pushing at 10 ms, so every output is 0 at t = 0): it must
-    agree with our Jacobi run to rounding."""
-    import fmpy.ssp.simulation as fs
-
+@pytest.fixture(scope="module")
+def wave_tree(tmp_path_factory) -> Path:
+    """A tree like the repository's: the shipped scenario (d) wave-variable files in examples/systems/, its FMI 2
+    FMUs built into generated/teleop/."""
     from modelgen.fmu.build import build_fmu
     from modelgen.generate import teleop_components
 
     if shutil.which("gcc") is None:
         pytest.skip("needs gcc")
-    systems = tmp_path / "examples" / "systems"
+    tree = tmp_path_factory.mktemp("wave_tree")
+    systems = tree / "examples" / "systems"
     systems.mkdir(parents=True)
-    fmus = tmp_path / "generated" / "teleop"
+    fmus = tree / "generated" / "teleop"
     fmus.mkdir(parents=True)
     shipped = SYSTEMS / "teleop_d_wave.ssd"
     wanted = {Path(c.get("source")).stem for c in _components(shipped)}
@@ -95,8 +93,43 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch)
         if comp.model_identifier in wanted:
             build_fmu(comp, 2, fmus / f"{comp.model_identifier}.fmu")
     assert {p.stem for p in fmus.iterdir()} == wanted
-    ssd = systems / shipped.name
-    shutil.copy(shipped, ssd)
+    for src in (shipped, shipped.with_suffix(".yaml")):
+        shutil.copy(src, systems / src.name)
+    return tree
+
+
+def _fmpy_parameter_set(ssp: Path):
+    """FMPy parses the inline ParameterBindings of an .ssd but its simulate_ssp applies only an explicit parameter
+    set: the values FMPy's own reader found in the file."""
+    from fmpy.ssp.ssd import Parameter, ParameterSet, find_components, read_ssd
+
+    values = []
+    for comp in find_components(read_ssd(str(ssp)).system):
+        for binding in comp.parameterBindings:
+            for pset in binding.parameterValues:
+                values += [Parameter(name=f"{comp.name}.{p.name}", type="Real", value=p.value) for p in pset.parameters]
+    assert {"operator.amplitude", "channel.delay", "tracker.Kp"} <= {p.name for p in values}
+    return ParameterSet(parameters=values), len(values)
+
+
+def _agree_with_fmpy(theirs, ours, stop: float, h: float) -> None:
+    """FMPy's row at time t holds the outputs after the step from t."""
+    n = len(theirs)
+    assert n == round(stop / h)
+    for name in ("master.x_m", "master.v_m", "slave.x_s", "slave.v_s", "environment.F_e", "tracker.tau_s"):
+        mine = np.asarray(ours[name])[1 : n + 1]
+        assert np.abs(mine).max() > 1e-6, name  # the run does move
+        np.testing.assert_allclose(theirs[name], mine, rtol=1e-12, atol=1e-14 * np.abs(mine).max(), err_msg=name)
+
+
+def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(wave_tree, tmp_path, monkeypatch):
+    """FMPy reads the shipped scenario (d) wave-variable ``.ssd`` (packed as SystemStructure.ssd, byte for byte)
+    and runs it with its own master, a Jacobi scheme that starts the connectors at 0 and solves no algebraic
+    loops (this system has none; the operator starts pushing at 10 ms, so every output is 0 at t = 0): it must
+    agree with our Jacobi run to rounding."""
+    import fmpy.ssp.simulation as fs
+
+    ssd = wave_tree / "examples" / "systems" / "teleop_d_wave.ssd"
     ssp = tmp_path / "teleop_d_wave.ssp"
     with zipfile.ZipFile(ssp, "w") as zf:
         zf.write(ssd, "SystemStructure.ssd")
@@ -110,35 +143,70 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(tmp_path, monkeypatch)
             unpacked.mkdir(parents=True, exist_ok=True)
             (tmp_path / "unpacked" / "generated").mkdir(exist_ok=True)
             if not (tmp_path / "unpacked" / "generated" / "teleop").exists():
-                (tmp_path / "unpacked" / "generated" / "teleop").symlink_to(fmus)
+                (tmp_path / "unpacked" / "generated" / "teleop").symlink_to(wave_tree / "generated" / "teleop")
             with zipfile.ZipFile(filename) as zf:
                 zf.extractall(unpacked)
             return str(unpacked)
         return real_extract(filename, *args, **kwargs)
 
     monkeypatch.setattr(fs, "extract", extract)
-    # FMPy parses the inline ParameterBindings of the .ssd but its simulate_ssp applies only an explicit
-    # parameter set: hand it the values FMPy's own reader found in the file.
-    from fmpy.ssp.ssd import Parameter, ParameterSet, find_components, read_ssd
-
-    values = []
-    for comp in find_components(read_ssd(str(ssp)).system):
-        for binding in comp.parameterBindings:
-            for pset in binding.parameterValues:
-                values += [Parameter(name=f"{comp.name}.{p.name}", type="Real", value=p.value) for p in pset.parameters]
-    assert {"operator.amplitude", "channel.delay", "tracker.Kp"} <= {p.name for p in values}
-    assert len(values) == sum(len(c.parameters) for c in cosim.load_system(ssd).components.values())
+    pset, count = _fmpy_parameter_set(ssp)
+    assert count == sum(len(c.parameters) for c in cosim.load_system(ssd).components.values())
     h, stop = 1e-3, 0.5
-    theirs = fs.simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=ParameterSet(parameters=values))
-    system = cosim.load_system(ssd)
-    ours = cosim.run(replace(system, algorithm="jacobi", stop_time=stop, step=h))
-    # FMPy's row at time t holds the outputs after the step from t
-    n = len(theirs)
-    assert n == round(stop / h)
-    compared = 0
-    for name in ("master.x_m", "master.v_m", "slave.x_s", "slave.v_s", "environment.F_e", "tracker.tau_s"):
-        mine = np.asarray(ours[name])[1 : n + 1]
-        assert np.abs(mine).max() > 1e-6, name  # the run does move
-        np.testing.assert_allclose(theirs[name], mine, rtol=1e-12, atol=1e-14 * np.abs(mine).max(), err_msg=name)
-        compared += 1
-    assert compared == 6
+    theirs = fs.simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=pset)
+    ours = cosim.run(replace(cosim.load_system(ssd), algorithm="jacobi", stop_time=stop, step=h))
+    _agree_with_fmpy(theirs, ours, stop, h)
+
+
+def test_ssp_package_is_self_contained_deterministic_and_runs_in_fmpy(wave_tree, tmp_path):
+    """``cosim export-ssp X.yaml X.ssp`` packs SystemStructure.ssd and the FMUs (resources/): the same bytes when
+    written twice, the same results as the YAML system when run from the package (in another folder), and FMPy's
+    simulate_ssp runs the package as it is (no help needed)."""
+    import fmpy.ssp.simulation as fs
+
+    from cosim.ssp import write_ssp
+
+    yaml_path = wave_tree / "examples" / "systems" / "teleop_d_wave.yaml"
+    system = cosim.load_system(yaml_path)
+    a, b = write_ssp(system, tmp_path / "a" / "wave.ssp"), write_ssp(system, tmp_path / "b" / "wave.ssp")
+    assert a.read_bytes() == b.read_bytes()
+    with zipfile.ZipFile(a) as zf:
+        names = zf.namelist()
+    assert names[0] == "SystemStructure.ssd" and len(names) == 1 + len({c.fmu for c in system.components.values()})
+    assert all(n.startswith("resources/") and n.endswith(".fmu") for n in names[1:])
+    moved = tmp_path / "elsewhere" / "wave.ssp"
+    moved.parent.mkdir()
+    shutil.move(a, moved)
+    packed = cosim.load_system(moved)
+    assert packed.components.keys() == system.components.keys() and packed.connections == system.connections
+    h, stop = 1e-3, 0.5
+    ours = cosim.run(replace(system, stop_time=stop))
+    again = cosim.run(replace(packed, stop_time=stop))
+    for name in ours.names:
+        assert np.array_equal(ours[name], again[name]), name
+    pset, _ = _fmpy_parameter_set(moved)
+    theirs = fs.simulate_ssp(str(moved), stop_time=stop, step_size=h, parameter_set=pset)
+    _agree_with_fmpy(theirs, cosim.run(replace(packed, algorithm="jacobi", stop_time=stop, step=h)), stop, h)
+
+
+@pytest.mark.parametrize(
+    "entries,field",
+    [
+        ({"resources/x.fmu": b"x"}, "SystemStructure.ssd: expected the package's system structure description"),
+        ({"SystemStructure.ssd": b"<x/>", "../evil.fmu": b"x"}, "../evil.fmu: expected a relative entry"),
+        ({"SystemStructure.ssd": b"<x/>", "/abs.fmu": b"x"}, "/abs.fmu: expected a relative entry"),
+        (None, "<zip>: expected an SSP package"),
+    ],
+)
+def test_bad_ssp_packages_are_one_line_errors(tmp_path, entries, field):
+    path = tmp_path / "bad.ssp"
+    if entries is None:
+        path.write_text("not a zip")
+    else:
+        with zipfile.ZipFile(path, "w") as zf:
+            for name, data in entries.items():
+                zf.writestr(name, data)
+    with pytest.raises(cosim.SystemError_) as err:
+        cosim.load_system(path)
+    assert str(err.value) == f"{path}: {field}" or str(err.value).startswith(f"{path}: {field}"), str(err.value)
+    assert not (tmp_path / "evil.fmu").exists()
