@@ -17,16 +17,27 @@ class FmuDriver:
     """Instantiate, initialise (with start values; ``initialize=False`` stays in initialization mode), set/get by
     name, step, close."""
 
-    def __init__(self, path: Path, start: dict[str, float] | None = None, initialize: bool = True):
-        self.md = read_model_description(str(path))
+    def __init__(
+        self,
+        path: Path,
+        start: dict[str, float] | None = None,
+        initialize: bool = True,
+        unzipped: str | Path | None = None,
+        md: object | None = None,
+        name: str = "plant",
+    ):
+        """``unzipped``: an already extracted FMU (kept on close); otherwise the FMU is extracted here and the
+        folder removed on close.  ``md``: its model description, if already read."""
+        self.md = md if md is not None else read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.unzipped = fmpy.extract(str(path))
+        self._owns_unzipped = unzipped is None
+        self.unzipped = fmpy.extract(str(path)) if unzipped is None else str(unzipped)
         cls = FMU2Slave if self.md.fmiVersion == "2.0" else FMU3Slave
         self.fmu = cls(
             guid=self.md.guid,
             unzipDirectory=self.unzipped,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName="plant",
+            instanceName=name,
         )
         self.fmi3 = self.md.fmiVersion == "3.0"
         self.fmu.instantiate()
@@ -47,7 +58,7 @@ class FmuDriver:
 
     def set(self, values: dict[str, float]) -> None:
         refs = [self.vr[k] for k in values]
-        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(refs, list(values.values()))
+        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(refs, [float(x) for x in values.values()])
 
     def get(self, names: list[str]) -> np.ndarray:
         refs = [self.vr[k] for k in names]
@@ -63,4 +74,5 @@ class FmuDriver:
         except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
             pass
         self.fmu.freeInstance()
-        shutil.rmtree(self.unzipped, ignore_errors=True)
+        if self._owns_unzipped:
+            shutil.rmtree(self.unzipped, ignore_errors=True)

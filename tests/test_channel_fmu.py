@@ -15,10 +15,9 @@ import fmpy
 import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave
 from fmpy.model_description import ModelDescription, read_model_description
 from fmpy.validation import validate_fmu
+from fmu_driver import FmuDriver
 
 from modelgen.fmu.build import build_fmu, render
 from modelgen.fmu.channel import channel_component, parameter_keys
@@ -68,51 +67,19 @@ def small(tmp_path_factory):
     )
 
 
-class Channel:
-    """Instantiate, set parameters in initialization mode; exit() separately so that its failure can be tested."""
+class Channel(FmuDriver):
+    """:class:`FmuDriver` in initialization mode with the parameters set; :meth:`exit` separately so that its
+    failure can be tested."""
 
     def __init__(self, built: Built, params: dict[str, float] | None = None):
-        md = built.md
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.fmi3 = md.fmiVersion == "3.0"
-        self.fmu = (FMU3Slave if self.fmi3 else FMU2Slave)(
-            guid=md.guid,
-            unzipDirectory=built.unzipped,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName="channel",
-        )
-        self.fmu.instantiate()
-        if self.fmi3:
-            self.fmu.enterInitializationMode(startTime=0.0)
-        else:
-            self.fmu.setupExperiment(startTime=0.0)
-            self.fmu.enterInitializationMode()
-        if params:
-            self.set(params)
-        self.t = 0.0
+        super().__init__(built.path, params, initialize=False, unzipped=built.unzipped, md=built.md, name="channel")
 
     def exit(self) -> Channel:
-        self.fmu.exitInitializationMode()
+        self.exit_initialization()
         return self
 
-    def set(self, values: dict[str, float]) -> None:
-        refs = [self.vr[k] for k in values]
-        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(refs, [float(x) for x in values.values()])
-
-    def get(self, names: list[str]) -> np.ndarray:
-        refs = [self.vr[k] for k in names]
-        return np.array((self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal)(refs))
-
     def step(self, h: float = H) -> None:
-        self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
-        self.t += h
-
-    def close(self) -> None:
-        try:
-            self.fmu.terminate()
-        except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
-            pass
-        self.fmu.freeInstance()
+        super().step(h)
 
 
 def names(label: str) -> list[str]:

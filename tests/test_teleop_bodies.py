@@ -26,6 +26,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
+from fmu_driver import FmuDriver
 
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.teleop_bodies import (
@@ -74,57 +75,22 @@ def fmus(tmp_path_factory):
     return built
 
 
-class Sim:
-    """fmpy low-level instance left in initialization mode until :meth:`start`."""
+class Sim(FmuDriver):
+    """:class:`FmuDriver` left in initialization mode until :meth:`start`; ``get(*names)``."""
 
     def __init__(self, built: Built, params: dict[str, float] | None = None, name: str = "inst"):
-        md = read_model_description(str(built.path))
-        self.md = md
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.fmi3 = md.fmiVersion == "3.0"
-        cls = FMU3Slave if self.fmi3 else FMU2Slave
-        self.fmu = cls(
-            guid=md.guid,
-            unzipDirectory=built.unzipped,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-        self.fmu.instantiate()
-        if self.fmi3:
-            self.fmu.enterInitializationMode(startTime=0.0)
-        else:
-            self.fmu.setupExperiment(startTime=0.0)
-            self.fmu.enterInitializationMode()
-        if params:
-            self.set(params)
-        self.t = 0.0
+        super().__init__(built.path, params, initialize=False, unzipped=built.unzipped, name=name)
 
     def start(self) -> Sim:
-        self.fmu.exitInitializationMode()
+        self.exit_initialization()
         return self
 
-    def set(self, values: dict[str, float]) -> None:
-        refs = [self.vr[k] for k in values]
-        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(refs, [float(x) for x in values.values()])
-
     def get(self, *names: str) -> np.ndarray:
-        refs = [self.vr[k] for k in names]
-        return np.array((self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal)(refs))
-
-    def step(self, h: float) -> None:
-        self.fmu.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
-        self.t += h
+        return super().get(list(names))
 
     def step_to(self, t: float) -> None:
         if t > self.t:
             self.step(t - self.t)
-
-    def close(self) -> None:
-        try:
-            self.fmu.terminate()
-        except FMICallException:  # refused in Initialization Mode and after an error (FMI 2/3): free anyway
-            pass
-        self.fmu.freeInstance()
 
 
 # ---------------------------------------------------------------------------------------------------------------
