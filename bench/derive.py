@@ -26,19 +26,19 @@ CHILD = r"""
 import json, resource, sys, time
 t0 = time.perf_counter()
 import modelgen
-from modelgen.ccode import model_functions
+from modelgen.emit.model_functions import model_functions
 t1 = time.perf_counter()
 robot = modelgen.load_robot(sys.argv[1])
 t2 = time.perf_counter()
-model = modelgen.derive(robot, check=False)
+model = modelgen.derive(robot)
 t3 = time.perf_counter()
-base = model.base
+base = modelgen.base_parameters(model)
 t4 = time.perf_counter()
 code = model_functions(model)
 t5 = time.perf_counter()
-num = model.numeric()
+num = modelgen.numeric(model)
 t6 = time.perf_counter()
-from modelgen.checks import run_checks
+from modelgen.evaluation.checks import run_checks
 ok = all(c.passed for c in run_checks(model, samples=10))
 t7 = time.perf_counter()
 print(json.dumps({

@@ -252,7 +252,7 @@ def build_harness(args: argparse.Namespace, workdir: Path) -> tuple[Path, list[s
         raise SetupError(f"C++ compiler {args.cxx!r} not found")
     eigen = find_eigen(args.eigen_include)
     cmd = compile_command(args.cxx, args.cxxflags, eigen, "pinocchio_bench.cpp", "pinocchio_bench.part")
-    version = subprocess.run([args.cxx, "--version"], capture_output=True, text=True, check=False).stdout
+    version = subprocess.run([args.cxx, "--version"], capture_output=True, text=True).stdout
     key = hashlib.sha256("\n".join([HARNESS, *cmd, version, pinocchio.__version__]).encode()).hexdigest()[:16]
     folder = workdir if args.no_cache else _cache_root() / key
     exe = folder / "pinocchio_bench"
@@ -270,7 +270,7 @@ def build_harness(args: argparse.Namespace, workdir: Path) -> tuple[Path, list[s
         file=sys.stderr,
     )
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, check=False)
+    proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
     if proc.returncode != 0:
         errors = [line for line in proc.stderr.splitlines() if "error" in line][:20]
         raise SetupError(
@@ -329,7 +329,7 @@ def run_pinocchio(robot: modelgen.RobotSpec, exe: Path, workdir: Path) -> dict[s
         raise SetupError(f"{robot.name}: nq != nv, not a chain of 1-DOF joints")
     binary = workdir / f"{robot.name}.bin"
     model.saveToBinary(str(binary))
-    proc = subprocess.run([str(exe), str(binary)], capture_output=True, text=True, check=False)
+    proc = subprocess.run([str(exe), str(binary)], capture_output=True, text=True)
     if proc.returncode != 0:
         raise SetupError(f"the harness failed on {robot.name} (exit {proc.returncode}): {proc.stderr.strip()}")
     times, checks = {}, {}

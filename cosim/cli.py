@@ -66,9 +66,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _plot(args)
     if args.command == "report":
         return _report(args)
+    from .load import load_system
     from .master import CosimError, run
     from .results import write_csv, write_npz
-    from .system import SystemError_, load_system
+    from .system import SystemError_
 
     try:
         system = load_system(args.system)
@@ -126,7 +127,7 @@ def _plot(args: argparse.Namespace) -> int:
             raise ResultFileError(out, "--out", "a .png file name", repr(out.suffix))
         if not table.names:
             raise ResultFileError(args.result, "<header>", "at least one recorded column")
-        from .plot import plot_result
+        from .analysis.plot import plot_result
 
         print(plot_result(table, out, title=args.title or Path(args.result).name))
         return 0
@@ -144,7 +145,7 @@ def _os_error(exc: OSError, default: str | None) -> str:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from .report import ReportError, write_report
+    from .analysis.report import ReportError, write_report
 
     try:
         path, outcomes = write_report(args.systems, args.out, args.only, progress=print, plot=not args.no_plot)

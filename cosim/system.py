@@ -206,18 +206,9 @@ def parse_system(doc: object, source: str, base: Path) -> System:
     )
 
 
-def load_system(path: str | Path) -> System:
-    """Load a compact YAML system (``.yaml``/``.yml``), an SSP 1.0 ``.ssd`` or an SSP package ``.ssp``."""
-    path = Path(path)
+def load_yaml_system(path: Path) -> System:
+    """Load a compact YAML system (``.yaml``/``.yml``); see :func:`cosim.load.load_system` for every format."""
     source = str(path)
-    if path.suffix.lower() == ".ssd":
-        from .ssp import read_ssd
-
-        return read_ssd(path)
-    if path.suffix.lower() == ".ssp":
-        from .ssp import read_ssp
-
-        return read_ssp(path)
     if not path.is_file():
         raise SystemError_(source, "<file>", "an existing system file")
     try:

@@ -1,33 +1,46 @@
-"""modelgen: symbolic manipulator dynamics from link parameters.
+"""modelgen: from a robot's link parameters to symbolic dynamics, C code and FMUs.
 
 >>> import modelgen
 >>> robot = modelgen.load_robot("examples/robots/planar2.yaml")
->>> model = modelgen.derive(robot)
->>> num = model.numeric()
+>>> model = modelgen.derive(robot)          # D, C, phi, Y, theta (SymPy)
+>>> num = modelgen.numeric(model)           # CasADi-evaluated, numpy in and out
+>>> results = modelgen.run_checks(model)    # Eqs. 4, 8, 12 at random states
 
-See README.md for the robot file schema and the full API.
+The stages are subpackages, each importing only those before it: :mod:`.spec` (robot files) →
+:mod:`.derivation` → :mod:`.evaluation` → :mod:`.emit` (C code) → :mod:`.fmu` → :mod:`.generate`
+and :mod:`.cli`.  See docs/architecture.md.
 """
 
-from .errors import RobotSpecError
-from .loaders import load_robot
-from .spec import Actuator, Inertial, Joint, Parameter, RobotSpec
+from .derivation import SymbolicModel, derive
+from .errors import InputError, RobotSpecError, TableError
+from .evaluation import (
+    ModelCheckError,
+    base_parameters,
+    latex_report,
+    numeric,
+    run_checks,
+    summary_dict,
+)
+from .package import __version__
+from .spec import Actuator, Inertial, Joint, Parameter, RobotSpec, load_robot
 
 __all__ = [
     "Actuator",
     "Inertial",
+    "InputError",
     "Joint",
+    "ModelCheckError",
     "Parameter",
     "RobotSpec",
     "RobotSpecError",
+    "SymbolicModel",
+    "TableError",
+    "__version__",
+    "base_parameters",
     "derive",
+    "latex_report",
     "load_robot",
+    "numeric",
+    "run_checks",
+    "summary_dict",
 ]
-
-__version__ = "0.1.0"
-
-
-def derive(robot: RobotSpec, **options):
-    """Derive the symbolic model of ``robot`` (see :func:`modelgen.dynamics.derive`)."""
-    from .dynamics import derive as _derive
-
-    return _derive(robot, **options)

@@ -14,8 +14,9 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from .ccode import model_functions, prototype
-from .dynamics import SymbolicModel
+from .derivation import SymbolicModel
+from .emit.model_functions import model_functions, prototype
+from .evaluation.numeric import numeric
 
 HARNESS = r"""
 #include <math.h>
@@ -64,7 +65,7 @@ def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str = "gcc"
     """Median ns per call of D, C, φ, Y, forward and inverse dynamics."""
     prefix = "bench"
     functions = model_functions(model, prefix=prefix)
-    num = model.numeric()
+    num = numeric(model)
     header = "\n".join(prototype(text) for text in functions.values())
     code = "#include <math.h>\n" + "\n".join(functions.values())
     Y = model.lumped_Y if model.lumped_Y is not None else model.Y_std_compact

@@ -11,8 +11,12 @@ import json
 import sys
 from collections.abc import Sequence
 
-from .dynamics import ModelCheckError
+from .derivation import derive
 from .errors import InputError
+from .evaluation import ModelCheckError, base_parameters, latex_report, numeric, run_checks, summary_dict, summary_text
+from .fmu.build import BuildError
+from .generate import generate, generate_teleop
+from .spec import load_robot
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -89,21 +93,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``modelgen`` console script."""
     args = _parser().parse_args(argv)
     try:
-        from . import derive, load_robot
-        from .checks import run_checks
-        from .report import summary_dict, summary_text
-
         if args.command == "generate-teleop":
-            from .generate import generate_teleop
-
             generate_teleop(
                 args.out, args.fmi, progress=None if args.quiet else print, operator_table=args.operator_table
             )
             return 0
         if args.command == "generate":
-            from .fmu.build import BuildError
-            from .generate import generate
-
             try:
                 generate(args.robot, args.out, args.fmi, progress=None if args.quiet else print)
             except BuildError as exc:
@@ -111,7 +106,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return 1
             return 0
         robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
-        model = derive(robot, check=False)
+        model = derive(robot)
         if args.command == "bench":
             from .bench import bench_model
 
@@ -123,20 +118,21 @@ def main(argv: Sequence[str] | None = None) -> int:
                 for name, value in times.items():
                     print(f"{name:<18}{value:>10.1f}")
             return 0
+        num = numeric(model)
         if args.command == "derive":
-            checks = run_checks(model, samples=10)
+            checks = run_checks(model, samples=10, num=num)
             if args.latex:
-                sys.stdout.write(model.latex())
+                sys.stdout.write(latex_report(model))
             elif args.json:
-                print(json.dumps(summary_dict(model, checks), indent=2))
+                print(json.dumps(summary_dict(model, checks, base_parameters(model, num=num)), indent=2))
             else:
-                print(summary_text(model, checks))
+                print(summary_text(model, checks, base_parameters(model, num=num)))
             return 0 if all(c.passed for c in checks) else 1
         if args.samples < 1:
             raise SystemExit("modelgen: error: --samples must be at least 1")
-        checks = run_checks(model, samples=args.samples, seed=args.seed)
+        checks = run_checks(model, samples=args.samples, seed=args.seed, num=num)
         if args.json:
-            print(json.dumps(summary_dict(model, checks)["checks"], indent=2))
+            print(json.dumps([c.as_dict() for c in checks], indent=2))
         else:
             for c in checks:
                 mark = "ok  " if c.passed else "FAIL"

@@ -25,10 +25,28 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from . import __version__
-from .checks import run_checks
-from .dynamics import ModelCheckError, derive
-from .loaders import load_robot
+from .derivation import derive
+from .evaluation.checks import ModelCheckError, run_checks
+from .fmu.build import build_fmu
+from .fmu.channel import channel_component
+from .fmu.controllers import LAWS, STRUCTURES, controller_component
+from .fmu.plant import dynamics_sources, plant_component
+from .fmu.robot_models import RobotModels
+from .fmu.teleop_bodies import (
+    CSV_PROFILE,
+    ENVIRONMENTS,
+    PROFILES,
+    environment_component,
+    human_operator_component,
+    master_component,
+    slave_component,
+)
+from .fmu.teleop_controllers import LAWS as TELEOP_LAWS
+from .fmu.teleop_controllers import teleop_controller_component
+from .fmu.trajectory import KINDS, trajectory_component
+from .package import __version__
+from .spec.force_table import ForceTable, parse_force_table, read_table_bytes
+from .spec.load import load_robot
 
 
 def _sha256(data: bytes) -> str:
@@ -47,7 +65,6 @@ def _write_bundle(
 ) -> dict:
     """Build ``components`` (and write ``files``) into a temporary sibling of ``out``, add
     manifest.json with SHA-256 hashes, then replace ``out`` — nothing half-written is left behind."""
-    from .fmu.build import build_fmu
 
     versions = [2, 3] if fmi == "both" else [int(fmi)]
     files = dict(files or {})
@@ -87,11 +104,6 @@ def generate(
     progress: Callable[[str], None] | None = None,
 ) -> dict:
     """Generate C code and FMUs for the robot at ``robot_path``; return the manifest."""
-    from .ccode import model_functions
-    from .fmu.controllers import LAWS, STRUCTURES, controller_component
-    from .fmu.plant import dynamics_sources, plant_component
-    from .fmu.trajectory import KINDS, trajectory_component
-
     say = progress or (lambda _msg: None)
     if fmi not in ("2", "3", "both"):
         raise ValueError("fmi must be '2', '3' or 'both'")
@@ -101,42 +113,31 @@ def generate(
     versions = [2, 3] if fmi == "both" else [int(fmi)]
     steps = 2 + len(versions)
     say(f"[1/{steps}] deriving {robot.name} ({robot.dof} joints)")
-    model = derive(robot, check=False)
+    model = derive(robot)
     failed = [c for c in run_checks(model, samples=10) if not c.passed]
     if failed:
         raise ModelCheckError(f"{robot_path}: check '{failed[0].name}' failed; nothing generated")
     say(f"[2/{steps}] emitting C model functions and components")
-    plant = plant_component(robot)
-    components = [plant.component]
+    models = RobotModels.derive(robot, model)
+    components = [plant_component(models).component]
     for law in LAWS:
         for structure in STRUCTURES if law == "robust_unmodeled" else ("eq27",):
-            components.append(controller_component(robot, law, structure))
+            components.append(controller_component(models, law, structure))
     for kind in KINDS:
         components.append(trajectory_component(kind, robot.dof, name=f"{robot.name}_trajectory"))
-    header, source = dynamics_sources(robot.name, model_functions(model, prefix=robot.name))
+    header, source = dynamics_sources(robot.name, models.functions)
     files = {f"c/{robot.name}_dynamics.h": header.encode(), f"c/{robot.name}_dynamics.c": source.encode()}
     head = {"robot": robot.name, "source": {"path": robot_path.name, "sha256": _sha256(robot_path.read_bytes())}}
     return _write_bundle(out, components, fmi, say, 3, steps, files, head)
 
 
-def teleop_components(operator_table: object = None) -> list:
+def teleop_components(operator_table: ForceTable | None = None) -> list:
     """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels, controllers.
 
     ``operator_table``: the CSV file of ``teleop_operator_csv`` or an already validated
     :class:`~modelgen.force_table.ForceTable` (default: the shipped push/hold/release table
     ``examples/operator/push_release.csv``); a bad file raises :class:`~modelgen.errors.TableError`.
     """
-    from .fmu.channel import channel_component
-    from .fmu.teleop_bodies import (
-        CSV_PROFILE,
-        ENVIRONMENTS,
-        PROFILES,
-        environment_component,
-        human_operator_component,
-        master_component,
-        slave_component,
-    )
-
     comps = [human_operator_component(p) for p in PROFILES]
     comps.append(human_operator_component(CSV_PROFILE, table=operator_table))
     comps += [master_component(), slave_component(), master_component(True), slave_component(True)]
@@ -145,21 +146,7 @@ def teleop_components(operator_table: object = None) -> list:
     for wave in (False, True):
         for strict in (False, True):
             comps.append(channel_component(wave=wave, delay_min_positive=strict))
-    from .fmu.teleop_controllers import teleop_controller_component
-
-    laws = (
-        "adaptive",
-        "jumping",
-        "known_tv",
-        "disturbed_tv",
-        "param_tv",
-        "unparam_tv",
-        "four_channel",
-        "force_design",
-        "wave_slave_pd",
-    )
-    for law in laws:
-        comps.append(teleop_controller_component(law))
+    comps += [teleop_controller_component(law) for law in TELEOP_LAWS]
     return comps
 
 
@@ -175,8 +162,6 @@ def generate_teleop(
     validated before anything is written.  The manifest's ``operator_table.sha256`` is that of the bytes read
     and validated (the input file as it was then, like ``source.sha256`` of :func:`generate`), not of the
     canonical ``resources/force_table.csv`` shipped in the FMU (covered by the FMU's own hash)."""
-    from .force_table import parse_force_table, read_table_bytes
-
     if fmi not in ("2", "3", "both"):
         raise ValueError("fmi must be '2', '3' or 'both'")
     steps = 2 if fmi == "both" else 1

@@ -1,4 +1,4 @@
-"""The project's derived model (modelgen.derive → numeric()) against the two
+"""The project's derived model (modelgen.derive → modelgen.numeric) against the two
 independent references: the numpy RNEA/CRBA of tests/reference/rnea.py and
 Pinocchio (tests/reference/pinocchio_model.py)."""
 
@@ -10,9 +10,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-
-pytest.importorskip("modelgen.dynamics")
-
 from reference.pinocchio_model import PinocchioRobot
 from reference.rnea import ReferenceRobot
 
@@ -32,8 +29,8 @@ def load(name: str) -> RobotSpec:
 
 @cache
 def numeric(name: str) -> Any:
-    """``modelgen.derive(robot).numeric()`` (cached: derived once per robot)."""
-    return modelgen.derive(load(name)).numeric()
+    """``modelgen.numeric(modelgen.derive(robot))`` (cached: derived once per robot)."""
+    return modelgen.numeric(modelgen.derive(load(name)))
 
 
 @cache

@@ -13,7 +13,7 @@ import pytest
 from conftest import EXAMPLES
 
 import modelgen
-from modelgen.ccode import model_functions
+from modelgen.emit.model_functions import model_functions
 
 WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-fPIC", "-shared"]
 ROBOTS = ["planar2.yaml", "rrp3.yaml", "puma560.yaml"]
@@ -43,7 +43,7 @@ def test_c_functions_match_numeric_model(robot_file, tmp_path):
     if not compilers():
         pytest.skip("no C compiler")
     model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file))
-    num = model.numeric()
+    num = modelgen.numeric(model)
     n = model.n
     theta_std = num.theta_std()
     geo = np.array(num._geo(0.0), dtype=float)
@@ -82,13 +82,14 @@ def test_c_functions_match_numeric_model(robot_file, tmp_path):
             np.testing.assert_allclose(qdd, num.forward_dynamics(q, qd, tau), rtol=1e-10, atol=1e-10)
             back = call(lib, f"{name}_inverse_dynamics", [q, qd, qdd, theta_std, geo], n)
             np.testing.assert_allclose(back, tau, rtol=1e-10, atol=1e-10)
-            nb = model.base.count
+            base = modelgen.base_parameters(model, num=num)
+            nb = base.count
             Ybc = call(lib, f"{name}_Yb", [q, qd, v, vd, geo], n * nb).reshape(n, nb)
-            np.testing.assert_allclose(Ybc @ model.base.values(num.theta), Y @ num.theta, rtol=1e-10, atol=1e-10)
+            np.testing.assert_allclose(Ybc @ base.values(num.theta), Y @ num.theta, rtol=1e-10, atol=1e-10)
 
 
 SCRIPT = (
-    "import sys, modelgen; from modelgen.ccode import model_functions; "
+    "import sys, modelgen; from modelgen.emit.model_functions import model_functions; "
     "m = modelgen.derive(modelgen.load_robot(sys.argv[1])); "
     "sys.stdout.write(''.join(model_functions(m).values()))"
 )
@@ -111,7 +112,7 @@ def test_c_expression_printer_precedence(tmp_path):
     """Quotients, powers and signs print with the right precedence: compiled C equals SymPy."""
     import sympy as sp
 
-    from modelgen.ccode import c_expr
+    from modelgen.emit.model_functions import c_expr
 
     x, y, z = sp.symbols("x y z", real=True)
     exprs = [

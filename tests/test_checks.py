@@ -12,21 +12,21 @@ import sympy as sp
 from conftest import EXAMPLES
 
 import modelgen
-from modelgen.checks import run_checks
-from modelgen.dynamics import ModelCheckError
+from modelgen.evaluation import ModelCheckError
+from modelgen.evaluation.checks import CheckResult, require_passed, run_checks
 
 
 @pytest.mark.parametrize("name", ["planar2_payload.yaml", "planar2_sine.yaml"])
 def test_time_varying_examples_pass_all_checks(name):
-    model = modelgen.derive(modelgen.load_robot(EXAMPLES / name))
-    names = [c.name for c in model.checks]
+    results = run_checks(modelgen.derive(modelgen.load_robot(EXAMPLES / name)))
+    names = [c.name for c in results]
     assert any("M - 2C" in n for n in names)
-    assert all(c.passed for c in model.checks), model.checks
+    assert all(c.passed for c in results), results
 
 
 def test_checks_detect_a_wrong_coriolis_matrix(planar2):
     """Doubling C breaks Eq. (4) and the regressor identity: the checks must say so."""
-    broken = dataclasses.replace(planar2, C_compact=2 * planar2.C_compact, _numeric=None)
+    broken = dataclasses.replace(planar2, C_compact=2 * planar2.C_compact)
     results = {c.name: c for c in run_checks(broken)}
     assert not results["Ddot - 2C skew (Eq. 4)"].passed
     assert not results["D vd + C v + phi = Y theta (Eq. 8)"].passed
@@ -34,20 +34,28 @@ def test_checks_detect_a_wrong_coriolis_matrix(planar2):
 
 
 def test_checks_detect_a_wrong_gravity(planar2):
-    broken = dataclasses.replace(planar2, phi_compact=sp.zeros(2, 1), _numeric=None)
+    broken = dataclasses.replace(planar2, phi_compact=sp.zeros(2, 1))
     results = {c.name: c for c in run_checks(broken)}
     assert not results["D vd + C v + phi = Y theta (Eq. 8)"].passed
 
 
-def test_derive_raises_when_a_check_fails(monkeypatch):
-    import modelgen.checks as checks
+def test_generate_stops_when_a_check_fails(monkeypatch, tmp_path):
+    """A failed check stops ``generate`` before anything is written."""
+    import modelgen.generate as generate
 
     def failing(model, samples=10, seed=0, num=None):
-        return [checks.CheckResult("forced", 1.0, 0.0)]
+        return [CheckResult("forced", 1.0, 0.0)]
 
-    monkeypatch.setattr(checks, "run_checks", failing)
+    monkeypatch.setattr(generate, "run_checks", failing)
     with pytest.raises(ModelCheckError, match="forced"):
-        modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml"))
+        generate.generate(EXAMPLES / "planar2.yaml", tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_require_passed_names_the_source_and_the_check():
+    require_passed([CheckResult("fine", 0.0, 1.0)], "robot.yaml")
+    with pytest.raises(ModelCheckError, match=r"robot.yaml: check 'forced' failed"):
+        require_passed([CheckResult("fine", 0.0, 1.0), CheckResult("forced", 1.0, 0.0)], "robot.yaml")
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:

@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from reference import control_laws as cl
+from reference import trajectories as tr
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 import modelgen
-from modelgen import control_laws as cl
-from modelgen import trajectories as tr
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "robots"
 
@@ -196,7 +196,7 @@ def test_signals_match_eqs_6_7_and_vdot_is_dv_dt():
 
 def test_slotine_li_update_cancels_cross_term(planar2):
     """With θ̂̇ of Eq. (14), sᵀ Y θ̃ + θ̃ᵀ Γ θ̂̇ = 0: the step from Eq. (15) to V̇ = −sᵀK_D s."""
-    num = planar2.numeric()
+    num = modelgen.numeric(planar2)
     r = num.theta.size
     B = RNG.normal(size=(r, r))
     for Gamma in (0.7, np.linspace(0.5, 2.0, r), B @ B.T + r * np.eye(r)):
@@ -244,7 +244,7 @@ def test_bounding_signal_and_robust_torque(planar2):
     qd, v = np.array([0.3, -1.2]), np.array([0.9, 0.4])
     m = cl.bounding_signal(qd, v, 2.5, f_q=1.5)
     assert m == pytest.approx(2.5 * math.hypot(1.2, -0.8) * 1.5, rel=1e-15)
-    num = planar2.numeric()
+    num = modelgen.numeric(planar2)
     Y = num.Y([0.1, 0.2], qd, v, [0.5, -0.5])
     th, s = num.theta * 0.9, np.array([0.05, -0.02])
     u = cl.robust_adaptive_torque(Y, th, s, [4.0, 6.0], m)
@@ -280,7 +280,7 @@ def test_phi_ji_variable_structure_limit_and_unmodeled_torque(planar2):
     np.testing.assert_array_equal(cl.phi_vs(s, 3.0, lam), [0.5, -0.7])
     np.testing.assert_array_equal(cl.phi_vs([0.0, 0.2], 3.0, lam), [0.0, 0.7])  # Eq. (44): 0 where s m = 0
     np.testing.assert_allclose(cl.phi_ji(s, 3.0, lam, 1e-12), cl.phi_vs(s, 3.0, lam))  # δ → 0
-    num = planar2.numeric()
+    num = modelgen.numeric(planar2)
     Y = num.Y([0.4, -0.1], [0.2, 0.3], [0.1, 0.1], [0.0, 1.0])
     th = num.theta * 1.1
     m1, m2 = cl.unmodeled_bounding_signals(0.5, 0.25, 2, f1=2.0, f2=4.0)
@@ -359,12 +359,12 @@ def simulate(rhs, x0, breaks, t_eval):
 
 @pytest.fixture(scope="module")
 def arm(planar2):
-    return planar2.numeric()
+    return modelgen.numeric(planar2)
 
 
 @pytest.fixture(scope="module")
 def arm_payload():
-    return modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2_payload.yaml")).numeric()
+    return modelgen.numeric(modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2_payload.yaml")))
 
 
 def test_slotine_li_lyapunov_decreases_and_error_converges(arm):

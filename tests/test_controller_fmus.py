@@ -14,6 +14,7 @@ import modelgen
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.controllers import LAWS, controller_component
 from modelgen.fmu.plant import plant_component
+from modelgen.fmu.robot_models import RobotModels
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 CASES = [(law, "eq27") for law in LAWS] + [("robust_unmodeled", "eq41"), ("robust_unmodeled", "eq44")]
@@ -25,10 +26,12 @@ def built(tmp_path_factory):
     result = {}
     for name in ("planar2", "planar2_payload"):
         robot = modelgen.load_robot(EXAMPLES / f"{name}.yaml")
-        result[name, "plant"] = build_fmu(plant_component(robot).component, 2, out / f"{name}_plant.fmu")
+        models = RobotModels.derive(robot)
+        result[name, "plant"] = build_fmu(plant_component(models).component, 2, out / f"{name}_plant.fmu")
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
+    models = RobotModels.derive(robot)
     for law, structure in CASES:
-        comp = controller_component(robot, law, structure)
+        comp = controller_component(models, law, structure)
         for version in (2, 3):
             result[law, structure, version] = build_fmu(comp, version, out / f"fmi{version}" / f"{law}_{structure}.fmu")
     return result
@@ -101,7 +104,7 @@ def test_slotine_li_with_wrong_initial_estimates(built):
     step by O(h²) (measured: 1.4e-4 at h = 2 ms, 2.6e-5 at 1 ms, early in the
     transient); over 50 ms windows it never rises.
     """
-    num = modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml"), check=False).numeric()
+    num = modelgen.numeric(modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml")))
     theta = num.theta
     start = {f"theta_hat0[{k + 1}]": 0.5 * theta[k] for k in range(len(theta))}
     start.update({f"Gamma[{k + 1}]": 0.1 if k < 6 else 0.002 for k in range(len(theta))})
@@ -125,7 +128,7 @@ def test_slotine_li_with_wrong_initial_estimates(built):
 
 
 # -- each controller FMU against the Python reference laws (modelgen.control_laws) ------------------------------
-from modelgen import control_laws as cl  # noqa: E402
+from reference import control_laws as cl  # noqa: E402
 
 
 def reference_run(law: str, structure: str, num, inputs: list[dict], h: float, gains: dict) -> list[dict]:
@@ -178,7 +181,7 @@ def reference_run(law: str, structure: str, num, inputs: list[dict], h: float, g
 @pytest.mark.parametrize("law,structure", CASES)
 def test_controller_fmu_matches_python_reference(built, law, structure):
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
-    num = modelgen.derive(robot, check=False).numeric()
+    num = modelgen.numeric(modelgen.derive(robot))
     n, r = 2, len(num.theta)
     rng = np.random.default_rng(5)
     gains = {
@@ -248,9 +251,10 @@ def test_controller_fmu_matches_python_reference(built, law, structure):
 def test_sigma_modification_with_payload_jump_follows_eq20_trend(built, tmp_path):
     """Payload jump (θ*(t) piecewise constant): bounded, mean error smaller for larger k0 (Eq. 20)."""
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
-    comp = controller_component(robot, "robust_sigma")
+    models = RobotModels.derive(robot)
+    comp = controller_component(models, "robust_sigma")
     path = build_fmu(comp, 2, tmp_path / "sigma.fmu")
-    loaded = modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2_payload.yaml"), check=False).numeric()
+    loaded = modelgen.numeric(modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2_payload.yaml")))
     theta_loaded = loaded.theta_at(2.0)
     start = {f"theta_hat0[{k + 1}]": 1.5 * theta_loaded[k] for k in range(9)}
     start.update({f"KD[{i}]": 5.0 for i in (1, 2)})

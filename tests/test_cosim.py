@@ -16,6 +16,7 @@ import modelgen
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.controllers import controller_component
 from modelgen.fmu.plant import plant_component
+from modelgen.fmu.robot_models import RobotModels
 from modelgen.fmu.trajectory import trajectory_component
 
 SINE = {
@@ -34,11 +35,12 @@ SINE = {
 def fmus(tmp_path_factory):
     out = tmp_path_factory.mktemp("cosim_fmus")
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
+    models = RobotModels.derive(robot)
     return {
-        "plant": build_fmu(plant_component(robot).component, 2, out / "plant.fmu"),
-        "plant3": build_fmu(plant_component(robot).component, 3, out / "plant3.fmu"),
-        "slotine_li": build_fmu(controller_component(robot, "slotine_li"), 2, out / "sl.fmu"),
-        "pd": build_fmu(controller_component(robot, "pd"), 2, out / "pd.fmu"),
+        "plant": build_fmu(plant_component(models).component, 2, out / "plant.fmu"),
+        "plant3": build_fmu(plant_component(models).component, 3, out / "plant3.fmu"),
+        "slotine_li": build_fmu(controller_component(models, "slotine_li"), 2, out / "sl.fmu"),
+        "pd": build_fmu(controller_component(models, "pd"), 2, out / "pd.fmu"),
         "sine": build_fmu(trajectory_component("sine", 2), 2, out / "sine.fmu"),
     }
 

@@ -13,6 +13,7 @@ import modelgen
 from modelgen.fmu.build import CFLAGS, build_fmu
 from modelgen.fmu.controllers import controller_component
 from modelgen.fmu.plant import plant_component
+from modelgen.fmu.robot_models import RobotModels
 from modelgen.fmu.trajectory import trajectory_component
 
 COMPILERS = [c for c in ("gcc", "clang") if shutil.which(c)]
@@ -22,10 +23,11 @@ COMPILERS = [c for c in ("gcc", "clang") if shutil.which(c)]
 def fmu_files(tmp_path_factory):
     out = tmp_path_factory.mktemp("src")
     robot = modelgen.load_robot(EXAMPLES / "rrp3.yaml")  # prismatic joint, numeric inertials, standard θ
+    models = RobotModels.derive(robot)
     comps = [
-        plant_component(robot).component,
-        controller_component(robot, "robust_unmodeled", "eq41"),
-        controller_component(robot, "inverse_dynamics"),
+        plant_component(models).component,
+        controller_component(models, "robust_unmodeled", "eq41"),
+        controller_component(models, "inverse_dynamics"),
         trajectory_component("via", 3),
     ]
     return [build_fmu(c, v, out / f"fmi{v}" / f"{c.model_identifier}.fmu") for c in comps for v in (2, 3)]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.metrics import transparency, windowed_mean_square
+from cosim.analysis.metrics import transparency, windowed_mean_square
 
 
 def test_windowed_mean_square_of_a_sine_is_half_the_amplitude_squared():

@@ -42,8 +42,10 @@ from fmpy.validation import validate_fmu
 from modelgen.cli import main
 from modelgen.errors import TableError
 from modelgen.fmu.build import CFLAGS, build_fmu
-from modelgen.fmu.teleop_bodies import DEFAULT_OPERATOR_TABLE, human_operator_component
-from modelgen.force_table import (
+from modelgen.fmu.teleop_bodies import human_operator_component
+from modelgen.generate import teleop_components
+from modelgen.package import default_operator_table
+from modelgen.spec.force_table import (
     LINE_MAX,
     MAX_FILE_BYTES,
     force_table_from_rows,
@@ -51,7 +53,6 @@ from modelgen.force_table import (
     read_force_table,
     read_table_bytes,
 )
-from modelgen.generate import teleop_components
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 
@@ -280,7 +281,7 @@ def test_rows_give_the_same_table_as_the_file(tmp_path):
 
 
 def test_default_table_is_push_hold_release():
-    table = read_force_table(DEFAULT_OPERATOR_TABLE)
+    table = read_force_table(default_operator_table())
     forces = np.array(table.forces)
     assert forces[0] == 0.0 and forces[-1] == 0.0 and forces.max() > 0.0
     held = np.flatnonzero(forces == forces.max())

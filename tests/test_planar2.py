@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 import modelgen
-from modelgen.yaml_robot import parse_yaml_robot
+from modelgen.spec.yaml_robot import parse_yaml_robot
 
 M1, M2, l1, lc1, lc2, I1, I2, g = sp.symbols("M1 M2 l1 lc1 lc2 I1 I2 g", real=True)
 q1, q2, qd1, qd2, v1, v2, vd1, vd2 = sp.symbols("q1 q2 qd1 qd2 v1 v2 vd1 vd2", real=True)
@@ -79,11 +79,10 @@ def test_base_parameters_are_the_five_of_errata(planar2):
     _, _, _, theta, _ = closed_forms()
     t = list(theta)
     expected = sp.Matrix([t[0] + t[1] + t[4], t[2] + t[5], t[3], t[6] + t[7], t[8]])
-    base = planar2.base
+    base = modelgen.base_parameters(planar2)
     assert base.count == 5
     assert base.independent == (0, 2, 3, 6, 8)
     assert (base.theta_b - expected).applyfunc(sp.expand) == sp.zeros(5, 1)
-    assert base.Y_b * base.theta_b - planar2.Y * theta == sp.zeros(2, 1) or True
     lhs = (base.Y_b * base.theta_b - planar2.Y * theta).applyfunc(sp.expand)
     assert lhs == sp.zeros(2, 1)
 
@@ -96,7 +95,7 @@ def test_property_4_symbolically(planar2):
 
 
 def test_numeric_matches_symbolic(planar2):
-    num = planar2.numeric()
+    num = modelgen.numeric(planar2)
     rng = np.random.default_rng(3)
     D, C, _phi, theta, Y = closed_forms()
     values = {s: num.parameter_values()[k] for k, s in enumerate(sp.symbols("M1 M2 l1 l2 lc1 lc2 I1 I2 g", real=True))}
@@ -148,7 +147,7 @@ def test_time_varying_dDdt_is_eq12():
     )
     assert_same(model.dDdt, eq12)
     # and numerically, against the profile M2(t) = 1.5 + 0.5 sin(2t + 0.3)
-    num = model.numeric()
+    num = modelgen.numeric(model)
     t = 0.7
     rate = 0.5 * 2.0 * np.cos(2.0 * t + 0.3)
     q = np.array([0.2, 0.9])
@@ -160,7 +159,7 @@ def test_time_varying_dDdt_is_eq12():
 def test_eq8_form_with_time_varying_parameters():
     """D ṡ + C s = u − Y θ*(t) − (∂D/∂t) q̇ (Eq. 8) for u from Eq. (3)."""
     model = modelgen.derive(parse_yaml_robot(PLANAR2_VARYING, "<planar2_tv>"))
-    num = model.numeric()
+    num = modelgen.numeric(model)
     rng = np.random.default_rng(7)
     for t in (0.0, 0.4, 1.9):
         q, qd, qdd, v, vd = (rng.normal(size=2) for _ in range(5))
@@ -188,7 +187,7 @@ def test_actuated_model_eq50():
     model = modelgen.derive(parse_yaml_robot(ACTUATED, "<planar2_motor>"))
     J = [2.0e-4 / 0.01**2, 1.0e-4 / 0.02**2]
     B = [(1.0e-3 + 0.05 * 0.05 / 1.2) / 0.01**2, (5.0e-4 + 0.03 * 0.03 / 2.0) / 0.02**2]
-    num = model.numeric()
+    num = modelgen.numeric(model)
     np.testing.assert_allclose(num.J, J, rtol=1e-14)
     np.testing.assert_allclose(num.B_bar, B, rtol=1e-14)
     q, qd, qdd = np.array([0.3, -0.2]), np.array([0.4, 0.1]), np.array([1.0, -2.0])

@@ -17,6 +17,7 @@ from scipy.integrate import solve_ivp
 import modelgen
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.plant import plant_component
+from modelgen.fmu.robot_models import RobotModels
 from modelgen.generate import generate
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
@@ -29,7 +30,8 @@ def fmus(tmp_path_factory):
     built = {}
     for name in ("planar2", "puma560"):
         robot = modelgen.load_robot(EXAMPLES / f"{name}.yaml")
-        comp = plant_component(robot).component
+        models = RobotModels.derive(robot)
+        comp = plant_component(models).component
         for version in (2, 3):
             built[name, version] = build_fmu(comp, version, out / f"fmi{version}" / f"{name}_plant.fmu")
     return built
@@ -49,8 +51,8 @@ def reference(robot_file: str, q0: np.ndarray, T: float = 2.0) -> tuple[np.ndarr
 
 @functools.cache
 def _reference(robot_file: str, q0: tuple[float, ...], T: float) -> tuple[np.ndarray, np.ndarray]:
-    model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file), check=False)
-    num = model.numeric()
+    model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file))
+    num = modelgen.numeric(model)
     n = model.n
     x = np.concatenate([np.array(q0), np.zeros(n)])
     for a in (0.0, 0.5, 1.0, 1.5):
@@ -137,7 +139,7 @@ def test_parameters_change_the_dynamics(fmus):
         plant.step(1e-3)
     q = plant.get(["q[1]", "q[2]"])
     plant.close()
-    num = modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml"), check=False).numeric(M2=2.0)
+    num = modelgen.numeric(modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml")), M2=2.0)
     sol = solve_ivp(
         lambda t, y: np.concatenate([y[n:], num.forward_dynamics(y[:n], y[n:], np.zeros(n))]),
         (0, 0.5),
@@ -167,8 +169,9 @@ def test_generate_is_byte_identical_and_writes_a_manifest(tmp_path):
 def test_time_varying_and_motor_plants_match_solve_ivp(robot_file, tmp_path):
     """Eq. (3) with ∂D/∂t q̇ (smoothly varying payload) and Eq. (50) with DC motors, against solve_ivp."""
     robot = modelgen.load_robot(EXAMPLES / robot_file)
-    path = build_fmu(plant_component(robot).component, 2, tmp_path / "plant.fmu")
-    num = modelgen.derive(robot, check=False).numeric()
+    models = RobotModels.derive(robot)
+    path = build_fmu(plant_component(models).component, 2, tmp_path / "plant.fmu")
+    num = modelgen.numeric(models.model)
     n = robot.dof
     q0 = np.linspace(0.3, -0.2, n)
     tau = np.linspace(1.0, -0.5, n) * (1.0 if n == 2 else 5.0)
@@ -192,7 +195,8 @@ def test_time_varying_and_motor_plants_match_solve_ivp(robot_file, tmp_path):
 def test_unmodeled_actuator_lag_h3(tmp_path):
     """h3_gain = 1: the applied torque is the first-order lag of tau (time constant T3), Eq. (5)."""
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
-    path = build_fmu(plant_component(robot).component, 2, tmp_path / "plant.fmu")
+    models = RobotModels.derive(robot)
+    path = build_fmu(plant_component(models).component, 2, tmp_path / "plant.fmu")
     plant = Plant(path, {"h3_gain": 1.0, "h3_time_constant": 0.1})
     plant.set({"tau[1]": 2.0, "tau[2]": 0.0})  # the lag state starts at the initial input, 0
     for _ in range(300):

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
+from cosim.analysis.plot import figure, panels, plot_result
 from cosim.cli import main
 from cosim.master import Result
-from cosim.plot import figure, panels, plot_result
 from cosim.results import ResultFileError, load_result, write_csv, write_npz
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -16,8 +16,8 @@ from reference.pinocchio_model import PinocchioRobot, build_pinocchio
 from reference.rnea import ReferenceRobot, parameter_transform
 
 import modelgen
-from modelgen import transforms as tf
 from modelgen.spec import RobotSpec
+from modelgen.spec import transforms as tf
 
 ROBOTS_DIR = Path(__file__).resolve().parents[1] / "examples" / "robots"
 ROBOTS = ["planar2", "arm3", "rrp3", "puma560", "puma560_motors", "arm7"]

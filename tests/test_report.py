@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import yaml
 
+from cosim.analysis.report import leading_comment, write_report
 from cosim.cli import main
-from cosim.report import leading_comment, write_report
 from cosim.system import SystemError_, parse_system
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component

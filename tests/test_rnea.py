@@ -7,15 +7,15 @@ import pytest
 from conftest import EXAMPLES
 
 import modelgen
-from modelgen.casadi_bridge import casadi_function
+from modelgen.evaluation.casadi_bridge import casadi_function
 
 ROBOTS = ["planar2.yaml", "rrp3.yaml", "arm3_dh.urdf", "puma560.yaml", "arm7.yaml"]
 
 
 @pytest.mark.parametrize("robot_file", ROBOTS)
 def test_rnea_bias_and_polarised_regressor_equal_christoffel_forms(robot_file):
-    model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file), check=False)
-    num = model.numeric()
+    model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file))
+    num = modelgen.numeric(model)
     args = [("q", model.q), ("qd", model.qd), ("v", model.v), ("vd", model.vd), ("geo", model.geometry_symbols)]
     f_h = casadi_function(
         "h",

@@ -21,7 +21,7 @@ from conftest import ROOT
 from scipy.integrate import solve_ivp
 
 import cosim
-from cosim.metrics import transparency
+from cosim.analysis.metrics import transparency
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component

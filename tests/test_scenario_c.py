@@ -21,10 +21,10 @@ import numpy as np
 import pytest
 import yaml
 from conftest import ROOT
+from reference import teleop_laws as tl
 
 import cosim
-from cosim.metrics import windowed_mean_square
-from modelgen import teleop_laws as tl
+from cosim.analysis.metrics import windowed_mean_square
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component

@@ -31,6 +31,7 @@ from modelgen.fmu.build import build_fmu
 from modelgen.fmu.channel import channel_component
 from modelgen.fmu.controllers import controller_component
 from modelgen.fmu.plant import plant_component
+from modelgen.fmu.robot_models import RobotModels
 from modelgen.fmu.teleop_bodies import human_operator_component, master_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
@@ -53,12 +54,13 @@ def runs(tmp_path_factory):
     """The shipped system with FMUs built here, run at its step h and at h/2; plus the parsed system."""
     out = tmp_path_factory.mktemp("scenario_e")
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
+    models = RobotModels.derive(robot)
     comps = {
         "teleop_operator_sine": human_operator_component("sine"),
         "teleop_master": master_component(),
         "channel_delay_strict": channel_component(delay_min_positive=True),
-        "planar2_slotine_li": controller_component(robot, "slotine_li"),
-        "planar2_plant": plant_component(robot).component,
+        "planar2_slotine_li": controller_component(models, "slotine_li"),
+        "planar2_plant": plant_component(models).component,
     }
     for name, comp in comps.items():
         build_fmu(comp, 2, out / f"{name}.fmu")
@@ -145,7 +147,7 @@ class TwoLink:
 
 def test_closed_form_arm_matches_modelgen():
     """Guard of the reference itself: the closed forms against modelgen's numeric model (independent paths)."""
-    num = modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml"), check=False).numeric(M2=2.0)
+    num = modelgen.numeric(modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml")), M2=2.0)
     arm = TwoLink({"M1": 1.0, "M2": 2.0, "l1": 1.0, "lc1": 0.5, "lc2": 0.5, "I1": 0.083333, "I2": 0.083333, "g": 9.81})
     rng = np.random.default_rng(5)
     for _ in range(5):

@@ -26,11 +26,11 @@ import numpy as np
 import pytest
 import yaml
 from conftest import ROOT
+from reference import teleop_laws as tl
 from scipy.integrate import solve_ivp
 
 import cosim
 from cosim import analysis as an
-from modelgen import teleop_laws as tl
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.teleop_bodies import (
     environment_component,

@@ -31,9 +31,9 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_driver import FmuDriver
+from reference import teleop_laws as tl
 from scipy.integrate import solve_ivp
 
-from modelgen import teleop_laws as tl
 from modelgen.fmu.build import CFLAGS, build_fmu
 from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import LAWS, teleop_controller_component

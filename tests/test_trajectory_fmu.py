@@ -21,6 +21,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.model_description import ModelDescription, read_model_description
 from fmpy.validation import validate_fmu
+from reference import trajectories
 
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.trajectory import KINDS, parameter_keys, trajectory_component
@@ -543,11 +544,11 @@ def test_component_arguments_are_checked():
 
 
 # ---------------------------------------------------------------------------------------------------------------
-# against the Python reference trajectories (modelgen.trajectories), if present
+# against the Python reference trajectories (tests/reference/trajectories.py)
 
 
 def _python_reference(kind: str):
-    tr = pytest.importorskip("modelgen.trajectories")
+    tr = trajectories
     p = CASES[kind]["params"]
     calls = {
         "cubic": lambda t: tr.cubic(p["q0"], p["q1"], p["T"], t, t0=p["t_start"]),
@@ -561,10 +562,7 @@ def _python_reference(kind: str):
     }
 
     def evaluate(times):
-        try:
-            return np.array([np.array(calls[kind](t), dtype=float).reshape(3, -1) for t in times])
-        except (AttributeError, TypeError, ValueError) as exc:
-            pytest.skip(f"modelgen.trajectories API differs: {exc!r}")
+        return np.array([np.array(calls[kind](t), dtype=float).reshape(3, -1) for t in times])
 
     return evaluate
 

@@ -1,10 +1,8 @@
-"""URDF import (modelgen.urdf): the example arm and its DH twin, fixed-joint
+"""URDF import (modelgen.spec.urdf): the example arm and its DH twin, fixed-joint
 merging, inertial rotation, and the error messages for unsupported input."""
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 from fractions import Fraction
 from pathlib import Path
 
@@ -13,11 +11,11 @@ import pytest
 import sympy as sp
 
 import modelgen
-from modelgen import transforms as tf
 from modelgen.errors import RobotSpecError
 from modelgen.spec import RobotSpec
-from modelgen.urdf import load_urdf, parse_urdf
-from modelgen.yaml_robot import MAX_FILE_BYTES, load_yaml_robot
+from modelgen.spec import transforms as tf
+from modelgen.spec.urdf import load_urdf, parse_urdf
+from modelgen.spec.yaml_robot import MAX_FILE_BYTES, load_yaml_robot
 
 ROBOTS = Path(__file__).resolve().parent.parent / "examples" / "robots"
 ARM_URDF = ROBOTS / "arm3_dh.urdf"
@@ -179,12 +177,9 @@ def test_twin_matches_pinocchio() -> None:
 
 
 def test_twin_dynamics_agree(arm_urdf: RobotSpec, arm_yaml: RobotSpec) -> None:
-    """Same D(q), C(q, q̇)·q̇ and φ(q) from modelgen.dynamics for both descriptions."""
-    if importlib.util.find_spec("modelgen.dynamics") is None:
-        pytest.skip("modelgen.dynamics is not there yet")
-    importlib.import_module("modelgen.dynamics")
-    nu = modelgen.derive(arm_urdf).numeric()
-    ny = modelgen.derive(arm_yaml).numeric()
+    """Same D(q), C(q, q̇)·q̇ and φ(q) from the derivation for both descriptions."""
+    nu = modelgen.numeric(modelgen.derive(arm_urdf))
+    ny = modelgen.numeric(modelgen.derive(arm_yaml))
     fk = _FK(arm_urdf)
     rng = np.random.default_rng(3)
     for _ in range(20):

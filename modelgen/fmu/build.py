@@ -21,12 +21,9 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import jinja2
-
-from .. import __version__
+from ..package import __version__, environment, read_template_file
 from .component import CAUSALITIES, UNITS, VARIABILITIES, Component
 
-TEMPLATES = Path(__file__).resolve().parents[2] / "templates" / "fmu"
 GENERIC = {
     2: ("fmu_core.h", "fmu_core.c", "fmi2_abi.h", "fmi2_functions.c"),
     3: ("fmu_core.h", "fmu_core.c", "fmi3_abi.h", "fmi3_functions.c"),
@@ -39,16 +36,6 @@ _RESOURCE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*(/[A-Za-z0-9_][A-Za-z0
 
 class BuildError(RuntimeError):
     """The C compiler rejected the generated sources (message holds its output)."""
-
-
-def environment() -> jinja2.Environment:
-    """Jinja2 environment over templates/fmu (strict: undefined names fail)."""
-    return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
 
 
 def _number(x: float) -> str:
@@ -125,11 +112,11 @@ def render(component: Component, fmi_version: int) -> Rendered:
         "step_size": _number(component.step_size),
     }
     files = {f"sources/{name}": text for name, text in per_model.items()}
-    files["sources/config.h"] = env.get_template("config.h.j2").render(context)
-    files["sources/variables.c"] = env.get_template("variables.c.j2").render(context)
+    files["sources/config.h"] = env.get_template("fmu/config.h.j2").render(context)
+    files["sources/variables.c"] = env.get_template("fmu/variables.c.j2").render(context)
     for name in GENERIC[fmi_version]:
-        files[f"sources/{name}"] = (TEMPLATES / name).read_text()
-    files["modelDescription.xml"] = env.get_template(f"fmi{fmi_version}_model_description.xml.j2").render(context)
+        files[f"sources/{name}"] = read_template_file(f"fmu/{name}")
+    files["modelDescription.xml"] = env.get_template(f"fmu/fmi{fmi_version}_model_description.xml.j2").render(context)
     if fmi_version == 3:
         c_files = sorted(n.split("/", 1)[1] for n in files if n.startswith("sources/") and n.endswith(".c"))
         files["sources/buildDescription.xml"] = _build_description(component.model_identifier, c_files)

@@ -71,7 +71,7 @@ import math
 import re
 from collections.abc import Mapping
 
-from .build import environment
+from ..package import environment
 from .component import Component, Field, Variable
 
 _C_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -229,7 +229,7 @@ def channel_component(
     ]
     model_c = (
         environment()
-        .get_template("channel_model.c.j2")
+        .get_template("fmu/channel_model.c.j2")
         .render(
             model_identifier=model_id,
             signals=S,

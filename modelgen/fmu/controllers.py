@@ -25,23 +25,11 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..ccode import c_expr, model_functions
-from ..dynamics import derive
-from ..spec import RobotSpec
-from .build import environment
+from ..emit.model_functions import c_expr
+from ..package import environment
 from .component import Component, Field, Variable
-from .plant import _joint_units, dynamics_sources, parametrized_model
-
-_LUMPED: dict[int, tuple[RobotSpec, object]] = {}
-
-
-def _lumped_model(robot: RobotSpec):
-    hit = _LUMPED.get(id(robot))
-    if hit is None or hit[0] is not robot:
-        hit = (robot, derive(robot, check=False))
-        _LUMPED[id(robot)] = hit
-    return hit[1]
-
+from .plant import _joint_units, dynamics_sources
+from .robot_models import RobotModels
 
 LAWS = ("pd", "pd_gravity", "inverse_dynamics", "slotine_li", "robust_sigma", "robust_unmodeled")
 STRUCTURES = ("eq27", "eq41", "eq44")
@@ -56,14 +44,15 @@ TITLES = {
 ADAPTIVE = ("slotine_li", "robust_sigma", "robust_unmodeled")
 
 
-def controller_component(robot: RobotSpec, law: str, structure: str = "eq27") -> Component:
-    """The :class:`Component` of controller ``law`` for ``robot``."""
+def controller_component(models: RobotModels, law: str, structure: str = "eq27") -> Component:
+    """The :class:`Component` of controller ``law`` for a robot, from its derived models."""
     if law not in LAWS:
         raise ValueError(f"law must be one of {', '.join(LAWS)}")
     if structure not in STRUCTURES:
         raise ValueError(f"structure must be one of {', '.join(STRUCTURES)}")
-    robot_p, model = parametrized_model(robot)
-    lumped = _lumped_model(robot) if robot.regressor == "lumped" else model
+    robot, model = models.robot, models.parametrized
+    robot_p = model.robot
+    lumped = models.model if robot.regressor == "lumped" else model
     n = model.n
     params = list(robot_p.parameters.values())
     index = {p.symbol: k for k, p in enumerate(params)}
@@ -84,7 +73,7 @@ def controller_component(robot: RobotSpec, law: str, structure: str = "eq27") ->
     model_id = f"{robot_id}_{suffix}"
     model_c = (
         environment()
-        .get_template("controller_model.c.j2")
+        .get_template("fmu/controller_model.c.j2")
         .render(
             model_identifier=model_id,
             title=TITLES[law],
@@ -111,8 +100,8 @@ def controller_component(robot: RobotSpec, law: str, structure: str = "eq27") ->
         )
     )
     # D, C, phi from the standard-parameter model; Y from the robot's own parametrization.
-    fn_std = model_functions(model, prefix=robot_id)
-    fn_reg = model_functions(lumped, prefix=robot_id) if lumped is not model else fn_std
+    fn_std = models.parametrized_functions
+    fn_reg = models.functions if lumped is not model else fn_std
     needed = {"pd": ("D", "phi"), "pd_gravity": ("D", "phi"), "inverse_dynamics": ("D", "h")}.get(law, ("D", "Y"))
     available = {"D": fn_std["D"], "h": fn_std["h"], "phi": fn_std["phi"], "Y": fn_reg["Y"]}
     header, dynamics_c = dynamics_sources(robot_id, {k: available[k] for k in needed})

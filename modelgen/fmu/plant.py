@@ -15,77 +15,19 @@ input held over the step, so no output depends directly on an input.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import sympy as sp
 
-from ..ccode import c_expr, model_functions, prototype
-from ..dynamics import SymbolicModel, derive
-from ..profiles import TimeProfile
-from ..spec import Actuator, Inertial, Parameter, RobotSpec
-from .build import environment
+from ..derivation import SymbolicModel
+from ..emit.model_functions import c_expr, prototype
+from ..package import environment
+from ..spec.profiles import TimeProfile
+from ..spec.robot import RobotSpec
 from .component import Component, Field, Variable
+from .robot_models import RobotModels
 
-INERTIAL_FIELDS = (
-    ("mass", "kg"),
-    ("com_x", "m"),
-    ("com_y", "m"),
-    ("com_z", "m"),
-    ("ixx", "kg.m2"),
-    ("iyy", "kg.m2"),
-    ("izz", "kg.m2"),
-    ("ixy", "kg.m2"),
-    ("ixz", "kg.m2"),
-    ("iyz", "kg.m2"),
-)
-ACTUATOR_UNITS = {"Jm": "kg.m2", "Bm": "N.m.s", "Kb": "V.s/rad", "Km": "N.m/A", "R": "Ohm", "r": "1"}
 DEFAULT_SOLVER_STEP = 1e-3
-
-
-def _unique(name: str, taken: set[str]) -> str:
-    base, k = name, 2
-    while name in taken:
-        name = f"{base}_{k}"
-        k += 1
-    taken.add(name)
-    return name
-
-
-def parametrize(robot: RobotSpec) -> RobotSpec:
-    """The same robot with every numeric inertial and actuator field a named parameter.
-
-    So that the plant FMU can expose masses, centres of mass, inertias and
-    motor constants as parameters even where the robot file gives numbers.
-    """
-    params = dict(robot.parameters)
-    taken = set(params)
-    joints = []
-    for joint in robot.joints:
-        inertial = joint.inertial
-        values = [inertial.mass, *inertial.com, *inertial.inertia]
-        new = []
-        for (suffix, unit), value in zip(INERTIAL_FIELDS, values):
-            if sp.sympify(value).is_number:
-                name = _unique(f"{joint.link_name}_{suffix}", taken)
-                params[name] = Parameter(name, float(value), unit=unit, description=f"{suffix} of {joint.link_name}")
-                new.append(params[name].symbol)
-            else:
-                new.append(value)
-        inertial = Inertial(new[0], tuple(new[1:4]), tuple(new[4:10]))  # type: ignore[arg-type]
-        actuator = joint.actuator
-        if actuator is not None:
-            fields = {}
-            for key, unit in ACTUATOR_UNITS.items():
-                value = getattr(actuator, key)
-                if sp.sympify(value).is_number:
-                    name = _unique(f"{joint.name}_{key}", taken)
-                    params[name] = Parameter(name, float(value), unit=unit, description=f"motor {key} of {joint.name}")
-                    fields[key] = params[name].symbol
-                else:
-                    fields[key] = value
-            actuator = Actuator(**fields)
-        joints.append(replace(joint, inertial=inertial, actuator=actuator))
-    return replace(robot, joints=tuple(joints), parameters=params, regressor="standard", theta=None)
 
 
 def _profile_code(index: int, profile: TimeProfile) -> str:
@@ -112,20 +54,6 @@ def _profile_code(index: int, profile: TimeProfile) -> str:
     return "\n".join(lines)
 
 
-_MODELS: dict[int, tuple[RobotSpec, RobotSpec, SymbolicModel]] = {}
-
-
-def parametrized_model(robot: RobotSpec) -> tuple[RobotSpec, SymbolicModel]:
-    """``parametrize(robot)`` and its derived model, computed once per robot object."""
-    hit = _MODELS.get(id(robot))
-    if hit is not None and hit[0] is robot:
-        return hit[1], hit[2]
-    robot_p = parametrize(robot)
-    model = derive(robot_p, check=False)
-    _MODELS[id(robot)] = (robot, robot_p, model)
-    return robot_p, model
-
-
 @dataclass(frozen=True)
 class PlantSources:
     """The plant component and the symbolic model it was made from."""
@@ -149,9 +77,10 @@ def _joint_units(robot: RobotSpec, i: int) -> tuple[str, str, str, str]:
     return "rad", "rad/s", "rad/s2", "N.m"
 
 
-def plant_component(robot: RobotSpec) -> PlantSources:
-    """Build the plant :class:`Component` of ``robot``."""
-    robot_p, model = parametrized_model(robot)
+def plant_component(models: RobotModels) -> PlantSources:
+    """Build the plant :class:`Component` of a robot from its derived models."""
+    robot, model = models.robot, models.parametrized
+    robot_p = model.robot
     n = model.n
     params = list(robot_p.parameters.values())
     index = {p.symbol: k for k, p in enumerate(params)}
@@ -178,7 +107,7 @@ def plant_component(robot: RobotSpec) -> PlantSources:
     robot_id = robot.name
     model_id = f"{robot_id}_plant"
     env = environment()
-    model_c = env.get_template("plant_model.c.j2").render(
+    model_c = env.get_template("fmu/plant_model.c.j2").render(
         model_identifier=model_id,
         robot=robot_id,
         n=n,
@@ -196,7 +125,7 @@ def plant_component(robot: RobotSpec) -> PlantSources:
         B=B,
         param_checks=checks,
     )
-    functions = model_functions(model, prefix=robot_id)
+    functions = models.parametrized_functions
     header, dynamics_c = dynamics_sources(robot_id, {k: functions[k] for k in ("D", "h")})
 
     variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]

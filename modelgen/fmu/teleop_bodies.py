@@ -27,7 +27,7 @@ Four robot-independent components, each its own co-simulation FMU (FMI 2.0 and 3
     form; the FMU reads it from its resource location when initialization mode is entered, into a fixed-capacity
     array (``max_points``, fixed at generation; default max(:data:`DEFAULT_MAX_POINTS`, points)), checks it by
     the same rules and fails the initialization with a logged error otherwise (also when the file is missing).
-    The default table is :data:`DEFAULT_OPERATOR_TABLE` (push, hold, release).
+    The default table is :func:`~modelgen.package.default_operator_table` (push, hold, release).
 
 ``teleop_master`` / ``teleop_slave`` (:func:`master_component`, :func:`slave_component`)
     Eq. (56) M_m ẍ_m + B_m ẋ_m + K_m x_m = τ_m + F_h and Eq. (57) M_s ẍ_s + B_s ẋ_s + K_s x_s = τ_s − F_e.
@@ -79,22 +79,22 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..force_table import (
+from ..package import default_operator_table, environment
+from ..spec.force_table import (
     LINE_MAX,
     MAX_FILE_BYTES,
     MAX_POINTS_LIMIT,
     ForceTable,
     check_max_points,
     force_table_from_rows,
+    parse_force_table,
     read_force_table,
 )
-from .build import environment
 from .component import Component, Field, Variable, fields_from
 
 PROFILES = ("step", "ramp", "sine", "chirp", "table")  # profiles given by parameters
 CSV_PROFILE = "csv"  # the table shipped as a resource file
 TABLE_RESOURCE = "force_table.csv"
-DEFAULT_OPERATOR_TABLE = Path(__file__).resolve().parents[2] / "examples" / "operator" / "push_release.csv"
 DEFAULT_MAX_POINTS = 1024
 ENVIRONMENTS = ("constant", "jumping", "smooth")
 DEFAULT_TABLE_POINTS = 4
@@ -145,7 +145,7 @@ def _component(
     internal = locals_ or []
     model_c = (
         environment()
-        .get_template(template)
+        .get_template(f"fmu/{template}")
         .render(
             model_identifier=model_id,
             source=source,
@@ -184,7 +184,8 @@ def _csv_table(table: object, max_points: int | None) -> tuple[ForceTable, int, 
     """The validated table, its capacity and its name for the generated comments (file name, not path)."""
     limit = MAX_POINTS_LIMIT if max_points is None else check_max_points(max_points)
     if table is None:
-        table = DEFAULT_OPERATOR_TABLE
+        default = default_operator_table()
+        table = parse_force_table(default.read_bytes(), default.name, limit)
     if isinstance(table, ForceTable):
         if not len(table.times) <= limit:
             raise ValueError(f"the table has {len(table.times)} points, more than max_points={limit}")
@@ -206,7 +207,7 @@ def human_operator_component(
     :data:`DEFAULT_TABLE_POINTS`.  Other profiles take no table (``table_points`` must be 0).
 
     ``profile="csv"``: ``table`` is a CSV file (str or Path), rows ``[(t, F), ...]`` or a
-    :class:`~modelgen.force_table.ForceTable` (default :data:`DEFAULT_OPERATOR_TABLE`), shipped as
+    :class:`~modelgen.force_table.ForceTable` (default :func:`~modelgen.package.default_operator_table`), shipped as
     ``resources/force_table.csv``; ``max_points`` (2 .. 100000) is the capacity of the FMU's table, default
     max(:data:`DEFAULT_MAX_POINTS`, points).  A bad table raises :class:`~modelgen.errors.TableError` (one line
     naming file, line and expectation).

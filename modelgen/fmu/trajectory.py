@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .build import environment
+from ..package import environment
 from .component import Component, Field, Variable
 
 KINDS = ("cubic", "quintic", "lspb", "via", "sine")
@@ -292,7 +292,7 @@ def trajectory_component(
     ]
     model_c = (
         environment()
-        .get_template("trajectory_model.c.j2")
+        .get_template("fmu/trajectory_model.c.j2")
         .render(
             model_identifier=model_id,
             kind=kind,

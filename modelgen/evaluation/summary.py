@@ -6,17 +6,21 @@ from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
+from .base_parameters import BaseParameters, base_parameters
+
 if TYPE_CHECKING:
+    from ..derivation import SymbolicModel
     from .checks import CheckResult
-    from .dynamics import SymbolicModel
 
 LATEX_MAX_DOF = 3
 
 
-def summary_dict(model: SymbolicModel, checks: list[CheckResult] | None = None) -> dict[str, Any]:
-    """Plain mapping describing the model (the ``--json`` output)."""
+def summary_dict(
+    model: SymbolicModel, checks: list[CheckResult] | None = None, base: BaseParameters | None = None
+) -> dict[str, Any]:
+    """Plain mapping describing the model (the ``--json`` output); ``base`` defaults to its base parameters."""
     robot = model.robot
-    base = model.base
+    base = base or base_parameters(model)
     out: dict[str, Any] = {
         "robot": robot.name,
         "source": robot.source,
@@ -33,16 +37,15 @@ def summary_dict(model: SymbolicModel, checks: list[CheckResult] | None = None) 
         "timings_s": {k: round(v, 4) for k, v in model.timings.items()},
     }
     if checks is not None:
-        out["checks"] = [
-            {"name": c.name, "passed": c.passed, "worst": c.worst, "tolerance": c.tolerance, "detail": c.detail}
-            for c in checks
-        ]
+        out["checks"] = [c.as_dict() for c in checks]
     return out
 
 
-def summary_text(model: SymbolicModel, checks: list[CheckResult] | None = None) -> str:
-    """Multi-line text summary."""
-    d = summary_dict(model, checks)
+def summary_text(
+    model: SymbolicModel, checks: list[CheckResult] | None = None, base: BaseParameters | None = None
+) -> str:
+    """Multi-line text summary (see :func:`summary_dict`)."""
+    d = summary_dict(model, checks, base)
     lines = [
         f"robot       {d['robot']}  ({d['source']})",
         f"joints      {d['dof']}: " + ", ".join(f"{j['name']} ({j['type']})" for j in d["joints"]),

@@ -11,7 +11,7 @@ from collections.abc import Mapping, Sequence
 import casadi as ca
 import sympy as sp
 
-from .tape import Tape
+from ..derivation.tape import Tape
 
 
 class SympyToCasadi:

@@ -34,7 +34,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .results import atomic_write, column_of, variable
+from ..results import atomic_write, column_of, variable
 
 _INDEX = r"(\[\d+\])?"
 

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .spec import Joint, RobotSpec
+from ..spec.robot import Joint, RobotSpec
+from ..spec.transforms import position, rotation
 from .tape import Tape
-from .transforms import position, rotation
 
 
 @dataclass

@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING
 
 import sympy as sp
 
-from .errors import RobotSpecError
+from ..errors import RobotSpecError
 
 if TYPE_CHECKING:
-    from .dynamics import SymbolicModel
+    from .lagrange import SymbolicModel
 
 
 def tidy(expr: sp.Expr) -> sp.Expr:

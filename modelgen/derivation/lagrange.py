@@ -31,9 +31,11 @@ from functools import cached_property
 
 import sympy as sp
 
+from ..spec.robot import Inertial, RobotSpec
 from .dual import Dual, cross, dot
 from .kinematics import LinkKinematics, record_kinematics
-from .spec import Inertial, RobotSpec
+from .lumped import lump
+from .rnea import rnea, slotine_li_regressor
 from .tape import Tape
 
 STANDARD_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -65,8 +67,6 @@ def standard_parameters(inertial: Inertial) -> list[sp.Expr]:
 
 def _link_coefficients(link: LinkKinematics, tape: Tape) -> list[dict[tuple[int, int], Dual]]:
     """D_l entries (j ≤ k) of the ten standard parameters of one link, as duals."""
-    n = tape.n
-
     def dual(x: sp.Expr) -> Dual:
         return Dual(sp.sympify(x), tape.grad(x))
 
@@ -91,7 +91,6 @@ def _link_coefficients(link: LinkKinematics, tape: Tape) -> list[dict[tuple[int,
             for p, d in enumerate(entries):
                 if not d.is_zero():
                     coeffs[p][(j, k)] = d
-    del n
     return coeffs
 
 
@@ -101,7 +100,8 @@ class SymbolicModel:
 
     Attributes whose names the later stages rely on: ``D``, ``C``, ``phi``,
     ``Y``, ``theta``, ``q``, ``qd``, ``v``, ``vd`` (SymPy), plus
-    ``theta_nominal``, ``base`` (base parameters), ``dDdt``, ``J``, ``B_bar``.
+    ``theta_nominal``, ``dDdt``, ``J``, ``B_bar``.  Numeric evaluation, checks,
+    base parameters and LaTeX are functions of a model (:mod:`modelgen.evaluation`).
     """
 
     robot: RobotSpec
@@ -118,12 +118,10 @@ class SymbolicModel:
     phi_compact: sp.Matrix
     Y_std_compact: sp.Matrix
     geometry_symbols: tuple[sp.Symbol, ...]
-    links: list = field(default_factory=list, repr=False)  # recorded LinkKinematics
+    links: list[LinkKinematics] = field(default_factory=list, repr=False)
     lumped_theta: tuple[sp.Expr, ...] | None = None
     lumped_Y: sp.Matrix | None = None
     timings: dict[str, float] = field(default_factory=dict)
-    checks: list = field(default_factory=list)
-    _numeric: object | None = field(default=None, repr=False)
 
     # -- sizes -----------------------------------------------------------------
     @property
@@ -235,32 +233,10 @@ class SymbolicModel:
         """[θ; J_k; B̄_k] matching :attr:`Y_actuated`."""
         return self.theta.col_join(sp.Matrix(self.J.diagonal())).col_join(sp.Matrix(self.B_bar.diagonal()))
 
-    # -- derived artefacts -----------------------------------------------------------
-    @cached_property
-    def base(self):
-        """Base (identifiable) parameters: Y_b, θ_b and the map θ → θ_b."""
-        from .base_parameters import base_parameters
-
-        return base_parameters(self)
-
-    def numeric(self, **overrides: float):
-        """Fast numeric callables (numpy in, numpy out); see :class:`NumericModel`.
-
-        Keyword arguments override nominal parameter values by name.
-        """
-        from .numeric import NumericModel
-
-        if overrides:
-            return NumericModel(self, overrides)
-        if self._numeric is None:
-            self._numeric = NumericModel(self, {})
-        return self._numeric
-
+    # -- recursive forms (recorded on the same tape) -------------------------------
     @cached_property
     def bias_compact(self) -> sp.Matrix:
         """h = C(q, q̇) q̇ + φ(q) by recursive Newton–Euler (:mod:`modelgen.rnea`), in tape symbols."""
-        from .rnea import rnea
-
         return sp.Matrix(rnea(self.links, self.tape, self.qd, [sp.Integer(0)] * self.n, self.theta_std))
 
     @cached_property
@@ -270,27 +246,14 @@ class SymbolicModel:
         Equal to :attr:`Y_std_compact` (the Lagrangian/Christoffel construction) but O(n²)
         instead of O(n³); the generated C uses it.
         """
-        from .rnea import slotine_li_regressor
-
         return slotine_li_regressor(self.links, self.tape, self.qd, self.v, self.vd, self.theta_std)
 
-    def latex(self) -> str:
-        """LaTeX of D, C, φ, θ and Y (meant for small robots)."""
-        from .report import latex_report
 
-        return latex_report(self)
-
-
-class ModelCheckError(RuntimeError):
-    """A derived model failed one of the property checks of :mod:`modelgen.checks`."""
-
-
-def derive(robot: RobotSpec, check: bool = True) -> SymbolicModel:
+def derive(robot: RobotSpec) -> SymbolicModel:
     """Derive the symbolic model of ``robot`` (see the module docstring).
 
-    With ``check`` (the default) the property checks of :mod:`modelgen.checks`
-    run on the result (their outcome is in ``model.checks``) and a failure
-    raises :class:`ModelCheckError`.
+    The property checks (:func:`modelgen.evaluation.checks.run_checks`) are a
+    separate step: :func:`modelgen.derive` runs them unless told not to.
     """
     t0 = time.perf_counter()
     n = robot.dof
@@ -393,8 +356,6 @@ def derive(robot: RobotSpec, check: bool = True) -> SymbolicModel:
         links=links,
     )
     if robot.regressor == "lumped":
-        from .lumped import lump
-
         model.lumped_theta, model.lumped_Y = lump(model)
     t5 = time.perf_counter()
     model.timings = {
@@ -405,15 +366,4 @@ def derive(robot: RobotSpec, check: bool = True) -> SymbolicModel:
         "lumping": t5 - t4,
         "total": t5 - t0,
     }
-    if check:
-        from .checks import run_checks
-
-        model.checks = run_checks(model, samples=10)
-        model.timings["checks"] = time.perf_counter() - t5
-        failed = [c for c in model.checks if not c.passed]
-        if failed:
-            worst = failed[0]
-            raise ModelCheckError(
-                f"{robot.source}: check '{worst.name}' failed: worst {worst.worst:.3e} > {worst.tolerance:.0e}"
-            )
     return model

@@ -19,8 +19,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import sympy as sp
 
+from .numeric import NumericModel, numeric
+
 if TYPE_CHECKING:
-    from .dynamics import SymbolicModel
+    from ..derivation import SymbolicModel
 
 
 @dataclass(frozen=True)
@@ -57,9 +59,11 @@ def _snap(x: float, zero: float) -> sp.Expr:
     return sp.Float(x, 15)
 
 
-def base_parameters(model: SymbolicModel, samples: int | None = None, seed: int = 12345) -> BaseParameters:
-    """Compute the base parameters of ``model`` (see the module docstring)."""
-    num = model.numeric()
+def base_parameters(
+    model: SymbolicModel, samples: int | None = None, seed: int = 12345, num: NumericModel | None = None
+) -> BaseParameters:
+    """Compute the base parameters of ``model`` (see the module docstring); ``num``: its numeric model."""
+    num = num or numeric(model)
     n = model.n
     theta = list(model.theta)
     r = len(theta)

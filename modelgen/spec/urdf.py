@@ -42,10 +42,10 @@ from typing import NoReturn
 
 import sympy as sp
 
+from ..errors import RobotSpecError
 from . import transforms as tf
-from .errors import RobotSpecError
 from .expressions import is_identifier, to_sympy_number
-from .spec import Inertial, Joint, RobotSpec
+from .robot import Inertial, Joint, RobotSpec
 from .validation import validate_robot
 from .yaml_robot import MAX_FILE_BYTES, MAX_JOINTS, read_limited
 

@@ -16,8 +16,8 @@ import math
 import numpy as np
 import sympy as sp
 
-from .errors import RobotSpecError
-from .spec import RobotSpec
+from ..errors import RobotSpecError
+from .robot import RobotSpec
 
 
 def parameter_cases(robot: RobotSpec) -> list[dict[sp.Symbol, float]]:

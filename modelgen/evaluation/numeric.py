@@ -1,6 +1,6 @@
 """Numeric model: numpy in, numpy out, evaluated by CasADi.
 
-``num = model.numeric()`` binds the nominal parameter values (or overrides)
+``num = numeric(model)`` binds the nominal parameter values (or overrides)
 and offers D(q), C(q, q̇), φ(q), Y(q, q̇, v, v̇), θ, ∂D/∂t, and forward and
 inverse dynamics of Eq. (3) — with DC-motor actuators, of Eq. (50):
 
@@ -14,19 +14,20 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import casadi as ca
 import numpy as np
 import sympy as sp
 
 from .casadi_bridge import casadi_function
 
 if TYPE_CHECKING:
-    from .dynamics import SymbolicModel
+    from ..derivation import SymbolicModel
 
 ArrayLike = np.ndarray | list[float] | tuple[float, ...]
 
 
 class NumericModel:
-    """Numeric callables of a :class:`~modelgen.dynamics.SymbolicModel`."""
+    """Numeric callables of a :class:`~modelgen.derivation.SymbolicModel` (see :func:`numeric`)."""
 
     def __init__(self, model: SymbolicModel, overrides: dict[str, float] | None = None):
         self.model = model
@@ -60,18 +61,8 @@ class NumericModel:
         self._f_phi = casadi_function(
             "phi", tape, [("q", q), ("theta", ts), ("geo", geo)], [("phi", model.phi_compact)]
         )
-        if model.lumped_Y is not None:
-            from .casadi_bridge import SympyToCasadi  # noqa: F401  (same translator)
-
-            self._f_Y = casadi_function(
-                "Y", tape, [("q", q), ("qd", qd), ("v", v), ("vd", vd), ("geo", geo)], [("Y", model.lumped_Y)]
-            )
-        else:
-            self._f_Y = casadi_function(
-                "Y", tape, [("q", q), ("qd", qd), ("v", v), ("vd", vd), ("geo", geo)], [("Y", model.Y_std_compact)]
-            )
-        import casadi as ca
-
+        Y = model.lumped_Y if model.lumped_Y is not None else model.Y_std_compact
+        self._f_Y = casadi_function("Y", tape, [("q", q), ("qd", qd), ("v", v), ("vd", vd), ("geo", geo)], [("Y", Y)])
         cq, cqd = ca.SX.sym("q", self.n), ca.SX.sym("qd", self.n)
         cth, cthd = ca.SX.sym("theta", len(ts)), ca.SX.sym("theta_rate", len(ts))
         cgeo = ca.SX.sym("geo", len(geo))
@@ -195,6 +186,11 @@ class NumericModel:
         """u = [D + J] q̈ + h."""
         M, h = self.mass_and_bias(q, qd, t)
         return M @ _vec(qdd, self.n) + h
+
+
+def numeric(model: SymbolicModel, **overrides: float) -> NumericModel:
+    """Numeric model of ``model`` at the nominal parameter values; keyword arguments override them by name."""
+    return NumericModel(model, overrides)
 
 
 def _vec(x: ArrayLike, n: int) -> np.ndarray:

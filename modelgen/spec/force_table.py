@@ -27,7 +27,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import TableError
+from ..errors import TableError
 
 LINE_MAX = 512  # characters per line, without the line ending
 MAX_POINTS_LIMIT = 100_000  # largest capacity of a table (ModelData holds 2 doubles per point)

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 
 import sympy as sp
 
-from .errors import RobotSpecError
+from ..errors import RobotSpecError
 
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 #: C99 keywords and <math.h>/<stdlib.h> names a generated identifier must not shadow.

@@ -31,10 +31,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .master import CosimError, Result, run
+from ..load import load_system
+from ..master import CosimError, Result, run
+from ..results import atomic_write, column_of, write_csv, write_npz
+from ..system import System, SystemError_
 from .metrics import transparency
-from .results import atomic_write, column_of, write_csv, write_npz
-from .system import System, SystemError_, load_system
 
 WINDOWS = 10  # Eq. (67) windows per run; "last 10 %" is the last window
 _INDEXED = re.compile(r"^(?P<base>[A-Za-z_]\w*?)(?P<index>\[\d+\])?$")

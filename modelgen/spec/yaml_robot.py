@@ -20,11 +20,11 @@ from typing import Any
 import sympy as sp
 import yaml
 
+from ..errors import RobotSpecError
 from . import transforms as tf
-from .errors import RobotSpecError
 from .expressions import is_identifier, parse_quantity
 from .profiles import KINDS, TimeProfile
-from .spec import JOINT_TYPES, REGRESSOR_KINDS, Actuator, Inertial, Joint, Parameter, RobotSpec
+from .robot import JOINT_TYPES, REGRESSOR_KINDS, Actuator, Inertial, Joint, Parameter, RobotSpec
 from .validation import validate_robot
 
 MAX_FILE_BYTES = 1_000_000

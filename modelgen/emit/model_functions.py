@@ -16,8 +16,10 @@ from typing import TYPE_CHECKING
 
 import sympy as sp
 
+from ..evaluation.base_parameters import base_parameters
+
 if TYPE_CHECKING:
-    from .dynamics import SymbolicModel
+    from ..derivation import SymbolicModel
 
 
 _FUNCTIONS = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.exp: "exp", sp.Abs: "fabs"}
@@ -232,7 +234,7 @@ def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str
     geo = CArgument("geo", model.geometry_symbols)
     lumped = model.lumped_Y is not None
     Y = model.lumped_Y if lumped else model.Y_recursive_compact
-    base = model.base
+    base = base_parameters(model)
     Yb = sp.Matrix.hstack(*[Y[:, c] for c in base.independent])
     h = model.bias_compact
     n = model.n

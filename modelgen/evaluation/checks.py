@@ -20,9 +20,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .numeric import NumericModel, numeric
+
 if TYPE_CHECKING:
-    from .dynamics import SymbolicModel
-    from .numeric import NumericModel
+    from ..derivation import SymbolicModel
+
+
+class ModelCheckError(RuntimeError):
+    """A derived model failed one of the property checks (see :func:`require_passed`)."""
 
 
 @dataclass(frozen=True)
@@ -39,6 +44,16 @@ class CheckResult:
         """True if the worst error is within tolerance."""
         return bool(np.isfinite(self.worst)) and self.worst <= self.tolerance
 
+    def as_dict(self) -> dict[str, object]:
+        """Plain mapping (JSON output)."""
+        return {
+            "name": self.name,
+            "passed": self.passed,
+            "worst": self.worst,
+            "tolerance": self.tolerance,
+            "detail": self.detail,
+        }
+
 
 def _rel(err: np.ndarray, ref: np.ndarray) -> float:
     return float(np.abs(err).max() / max(float(np.abs(ref).max()), 1e-12))
@@ -48,7 +63,7 @@ def run_checks(
     model: SymbolicModel, samples: int = 20, seed: int = 0, num: NumericModel | None = None
 ) -> list[CheckResult]:
     """Run the checks of the module docstring; return one result per check."""
-    num = num or model.numeric()
+    num = num or numeric(model)
     n = model.n
     rng = np.random.default_rng(seed)
     times = [0.0]
@@ -103,3 +118,13 @@ def run_checks(
             CheckResult("M - 2C skew, M = dD/dt - dD/dt partial (Eq. 4)", skew_t, 1e-6),
         ]
     return results
+
+
+def require_passed(results: list[CheckResult], source: str) -> None:
+    """Raise :class:`ModelCheckError` naming ``source`` and the first failed check, if any failed."""
+    failed = [c for c in results if not c.passed]
+    if failed:
+        worst = failed[0]
+        raise ModelCheckError(
+            f"{source}: check '{worst.name}' failed: worst {worst.worst:.3e} > {worst.tolerance:.0e}"
+        )
