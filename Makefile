@@ -6,8 +6,9 @@ STAMP  := $(VENV)/.installed-stamp
 ROBOT  ?= examples/robots/planar2.yaml
 TELEOP := generated/teleop
 COSIM  := generated/cosim
+WORKERS ?= auto
 
-.PHONY: demo test test-slow lint bench generate teleop-fmus cosim clean
+.PHONY: demo test test-slow lint bench generate teleop-fmus cosim dist clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -30,13 +31,13 @@ demo: $(STAMP)
 	@echo
 	$(BIN)/cosim report --only teleop_a_adaptive --out $(COSIM)
 
-## test: set up .venv and run the default test suite (slow tests excluded)
+## test: set up .venv and run the default test suite (slow tests excluded) on every core
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(WORKERS)
 
 ## test-slow: the long-running tests only
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -n $(WORKERS) -m slow
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -62,5 +63,9 @@ cosim: teleop-fmus $(STAMP)
 	$(BIN)/modelgen generate examples/robots/planar2.yaml --quiet
 	$(BIN)/cosim report --systems examples/systems --out $(COSIM)
 
+## dist: the wheel and the sdist into dist/
+dist: $(STAMP)
+	$(BIN)/python -m build --outdir dist .
+
 clean:
-	rm -rf generated/*/ .pytest_cache .ruff_cache
+	rm -rf generated/*/ dist/ .pytest_cache .ruff_cache

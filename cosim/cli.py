@@ -16,6 +16,7 @@ with ``--only`` was skipped), 2 for bad input (one line on stderr: file, field, 
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import sys
 from collections.abc import Sequence
 from dataclasses import replace
@@ -25,6 +26,7 @@ from pathlib import Path
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cosim`` console script."""
     parser = argparse.ArgumentParser(prog="cosim", description="Co-simulate FMUs (FMI 2.0/3.0) with a fixed step.")
+    parser.add_argument("--version", action="version", version=f"cosim (teleop-fmi) {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run_p = sub.add_parser("run", help="run a system (.yaml or .ssd)", description="Run a co-simulation system.")
     run_p.add_argument("system", metavar="SYSTEM")
@@ -115,6 +117,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
         return 2
+
+
+def _version() -> str:
+    try:
+        return importlib.metadata.version("teleop-fmi")
+    except importlib.metadata.PackageNotFoundError:  # a source tree that was never installed
+        return "(not installed)"
 
 
 def _plot(args: argparse.Namespace) -> int:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 
@@ -16,6 +17,7 @@ from .errors import InputError
 from .evaluation import ModelCheckError, base_parameters, latex_report, numeric, run_checks, summary_dict, summary_text
 from .fmu.build import BuildError
 from .generate import generate, generate_teleop
+from .package import __version__, copy_examples, list_examples
 from .spec import load_robot
 
 
@@ -24,6 +26,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="modelgen",
         description="Symbolic manipulator dynamics (Euler-Lagrange) from a YAML or URDF robot description.",
     )
+    parser.add_argument("--version", action="version", version=f"modelgen (teleop-fmi) {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def robot_args(p: argparse.ArgumentParser) -> None:
@@ -86,13 +89,34 @@ def _parser() -> argparse.ArgumentParser:
     robot_args(bench)
     bench.add_argument("--json", action="store_true", help='print {"robot": ..., "ns_per_call": {...}}')
     bench.add_argument("--cflags", default="-O2", help="compiler flags (default -O2)")
+    examples = sub.add_parser(
+        "examples",
+        help="list the shipped example robots and scenarios, or copy them into DIR/examples",
+        description="Without DIR: list the example robots (examples/robots), co-simulation scenarios "
+        "(examples/systems) and the operator table shipped with the package.  With DIR: copy them to "
+        "DIR/examples, so that from DIR `modelgen generate examples/robots/planar2.yaml`, "
+        "`modelgen generate-teleop --fmi 2` and `cosim run examples/systems/teleop_a_adaptive.yaml` work as "
+        "in the source tree.",
+    )
+    examples.add_argument("dir", metavar="DIR", nargs="?", help="folder to copy examples/ into")
     return parser
+
+
+def _examples(dest: str | None) -> int:
+    if dest is None:
+        for name in list_examples():
+            print(name)
+        return 0
+    print(copy_examples(dest))
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``modelgen`` console script."""
     args = _parser().parse_args(argv)
     try:
+        if args.command == "examples":
+            return _examples(args.dir)
         if args.command == "generate-teleop":
             generate_teleop(
                 args.out, args.fmi, progress=None if args.quiet else print, operator_table=args.operator_table
@@ -147,6 +171,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("modelgen: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `modelgen examples | head`: the reader went away, not an error
+        sys.stdout = open(os.devnull, "w")  # no flush error at exit
+        return 0
 
 
 if __name__ == "__main__":

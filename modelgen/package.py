@@ -9,10 +9,15 @@ current directory.
 from __future__ import annotations
 
 import functools
+import shutil
+import tempfile
 from importlib.resources import files
 from importlib.resources.abc import Traversable
+from pathlib import Path
 
 import jinja2
+
+from .errors import InputError
 
 __version__ = "0.1.0"
 
@@ -41,6 +46,47 @@ def examples() -> Traversable:
 def default_operator_table() -> Traversable:
     """``examples/operator/push_release.csv``: the force table of ``teleop_operator_csv`` by default."""
     return examples() / "operator" / "push_release.csv"
+
+
+def list_examples() -> list[str]:
+    """The shipped example files, as paths relative to ``examples/`` (sorted)."""
+    found = []
+
+    def walk(node: Traversable, prefix: str) -> None:
+        for child in sorted(node.iterdir(), key=lambda c: c.name):
+            if child.is_dir():
+                walk(child, f"{prefix}{child.name}/")
+            elif not child.name.startswith("."):
+                found.append(f"{prefix}{child.name}")
+
+    walk(examples(), "examples/")
+    return found
+
+
+def copy_examples(dest: str | Path) -> Path:
+    """Copy the shipped ``examples/`` into ``dest/examples`` (which must not exist yet); return that folder.
+
+    Written to a temporary sibling and renamed, so a failure leaves nothing behind.
+    """
+    target = Path(dest) / "examples"
+    if target.exists():
+        raise InputError(str(target), "<folder>", "a folder that does not exist yet (nothing is overwritten)")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".examples.", dir=target.parent))
+    try:
+        root = examples()
+        for rel in list_examples():
+            node = root
+            for part in rel.split("/")[1:]:
+                node = node / part
+            out = tmp.joinpath(*rel.split("/")[1:])
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.write_bytes(node.read_bytes())
+        tmp.rename(target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return target
 
 
 def read_template_file(name: str) -> str:

@@ -109,7 +109,8 @@ def test_imports_point_down(module):
     layers = MODELGEN_LAYERS if module.startswith("modelgen") else COSIM_LAYERS
     mine = _layer(module, layers)
     for target in imports_of(module):
-        assert target.split(".")[0] == module.split(".")[0], f"{module} imports {target}: modelgen and cosim are independent"
+        independent = f"{module} imports {target}: modelgen and cosim are independent"
+        assert target.split(".")[0] == module.split(".")[0], independent
         theirs = _layer(target, layers)
         assert theirs <= mine, f"{module} (layer {mine}) imports {target} (layer {theirs}): an import that points up"
 
@@ -125,7 +126,7 @@ def test_no_import_circle():
             if node.startswith(nxt + ".") or nxt.startswith(node + "."):
                 continue
             if state.get(nxt) == 1:
-                cycle = path[path.index(nxt) :] + [nxt] if nxt in path else [node, nxt]
+                cycle = [*path[path.index(nxt) :], nxt] if nxt in path else [node, nxt]
                 pytest.fail("import circle: " + " -> ".join(cycle))
             if nxt not in state:
                 walk(nxt, [*path, nxt])

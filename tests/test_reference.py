@@ -262,11 +262,7 @@ def test_puma560_published_values() -> None:
     corke3 = dataclasses.replace(j3, inertial=dataclasses.replace(j3.inertial, inertia=corke_inertia))
     corke = ReferenceRobot(dataclasses.replace(robot, joints=(*robot.joints[:2], corke3, *robot.joints[3:])))
     motors = load("puma560_motors")
-    armature = np.array(
-        [float(j.actuator.Jm / j.actuator.r**2) for j in motors.joints if j.actuator is not None]
-    )
+    armature = np.array([float(j.actuator.Jm / j.actuator.r**2) for j in motors.joints if j.actuator is not None])
     M = corke.mass_matrix(qn) + np.diag(armature)
-    expected_upper = np.array(
-        [[3.6594, -0.4044, 0.1006], [-0.4044, 4.4137, 0.3509], [0.1006, 0.3509, 0.9378]]
-    )
+    expected_upper = np.array([[3.6594, -0.4044, 0.1006], [-0.4044, 4.4137, 0.3509], [0.1006, 0.3509, 0.9378]])
     np.testing.assert_allclose(M[:3, :3], expected_upper, atol=1e-4)

@@ -237,7 +237,12 @@ def test_design_i_param_tv_errors_go_to_zero(fmus):
     ctl, env, slave = (parameters(fmus, doc, c) for c in ("controller", "environment", "slave"))
     # the monitoring θ_0, ψ_0 of V (Eq. 99) are the true slave + environment (Eq. 95)
     true = [
-        slave["M_s"] + env["M0"], env["M1"], slave["B_s"] + env["B0"], env["B1"], slave["K_s"] + env["K0"], env["K1"]
+        slave["M_s"] + env["M0"],
+        env["M1"],
+        slave["B_s"] + env["B0"],
+        env["B1"],
+        slave["K_s"] + env["K0"],
+        env["K1"],
     ]
     np.testing.assert_allclose([ctl[f"theta0_ref[{j}]"] for j in range(1, 7)], true)
     assert ctl["psi0_ref"] == env["M1"]

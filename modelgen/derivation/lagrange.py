@@ -67,6 +67,7 @@ def standard_parameters(inertial: Inertial) -> list[sp.Expr]:
 
 def _link_coefficients(link: LinkKinematics, tape: Tape) -> list[dict[tuple[int, int], Dual]]:
     """D_l entries (j ≤ k) of the ten standard parameters of one link, as duals."""
+
     def dual(x: sp.Expr) -> Dual:
         return Dual(sp.sympify(x), tape.grad(x))
 

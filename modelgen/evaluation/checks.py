@@ -125,6 +125,4 @@ def require_passed(results: list[CheckResult], source: str) -> None:
     failed = [c for c in results if not c.passed]
     if failed:
         worst = failed[0]
-        raise ModelCheckError(
-            f"{source}: check '{worst.name}' failed: worst {worst.worst:.3e} > {worst.tolerance:.0e}"
-        )
+        raise ModelCheckError(f"{source}: check '{worst.name}' failed: worst {worst.worst:.3e} > {worst.tolerance:.0e}")
