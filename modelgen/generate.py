@@ -26,26 +26,16 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .derivation import derive
+from .emit.model_functions import dynamics_files
 from .evaluation.checks import ModelCheckError, run_checks
 from .fmu.build import build_fmu
-from .fmu.channel import channel_component
 from .fmu.controllers import LAWS, STRUCTURES, controller_component
-from .fmu.plant import dynamics_sources, plant_component
+from .fmu.plant import plant_component
 from .fmu.robot_models import RobotModels
-from .fmu.teleop_bodies import (
-    CSV_PROFILE,
-    ENVIRONMENTS,
-    PROFILES,
-    environment_component,
-    human_operator_component,
-    master_component,
-    slave_component,
-)
-from .fmu.teleop_controllers import LAWS as TELEOP_LAWS
-from .fmu.teleop_controllers import teleop_controller_component
+from .fmu.teleop import teleop_components
 from .fmu.trajectory import KINDS, trajectory_component
 from .package import __version__
-from .spec.force_table import ForceTable, parse_force_table, read_table_bytes
+from .spec.force_table import parse_force_table, read_table_bytes
 from .spec.load import load_robot
 
 
@@ -119,35 +109,15 @@ def generate(
         raise ModelCheckError(f"{robot_path}: check '{failed[0].name}' failed; nothing generated")
     say(f"[2/{steps}] emitting C model functions and components")
     models = RobotModels.derive(robot, model)
-    components = [plant_component(models).component]
+    components = [plant_component(models)]
     for law in LAWS:
         for structure in STRUCTURES if law == "robust_unmodeled" else ("eq27",):
             components.append(controller_component(models, law, structure))
     for kind in KINDS:
         components.append(trajectory_component(kind, robot.dof, name=f"{robot.name}_trajectory"))
-    header, source = dynamics_sources(robot.name, models.functions)
-    files = {f"c/{robot.name}_dynamics.h": header.encode(), f"c/{robot.name}_dynamics.c": source.encode()}
+    files = {f"c/{name}": text.encode() for name, text in dynamics_files(robot.name, models.functions).items()}
     head = {"robot": robot.name, "source": {"path": robot_path.name, "sha256": _sha256(robot_path.read_bytes())}}
     return _write_bundle(out, components, fmi, say, 3, steps, files, head)
-
-
-def teleop_components(operator_table: ForceTable | None = None) -> list:
-    """The robot-independent teleoperator FMUs: operators, master, slave, environments, channels, controllers.
-
-    ``operator_table``: the CSV file of ``teleop_operator_csv`` or an already validated
-    :class:`~modelgen.force_table.ForceTable` (default: the shipped push/hold/release table
-    ``examples/operator/push_release.csv``); a bad file raises :class:`~modelgen.errors.TableError`.
-    """
-    comps = [human_operator_component(p) for p in PROFILES]
-    comps.append(human_operator_component(CSV_PROFILE, table=operator_table))
-    comps += [master_component(), slave_component(), master_component(True), slave_component(True)]
-    comps += [environment_component(kind) for kind in ENVIRONMENTS]
-    comps.append(environment_component("constant", contact=True))
-    for wave in (False, True):
-        for strict in (False, True):
-            comps.append(channel_component(wave=wave, delay_min_positive=strict))
-    comps += [teleop_controller_component(law) for law in TELEOP_LAWS]
-    return comps
 
 
 def generate_teleop(

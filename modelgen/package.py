@@ -97,9 +97,9 @@ def read_template_file(name: str) -> str:
     return node.read_text(encoding="utf-8")
 
 
-def _load(name: str) -> tuple[str, None, None] | None:
+def _load(name: str) -> tuple[str, str, None] | None:
     try:
-        return read_template_file(name), None, None
+        return read_template_file(name), f"templates/{name}", None
     except (FileNotFoundError, NotADirectoryError):
         return None
 

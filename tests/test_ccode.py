@@ -13,7 +13,7 @@ import pytest
 from conftest import EXAMPLES
 
 import modelgen
-from modelgen.emit.model_functions import model_functions
+from modelgen.emit.model_functions import dynamics_files, model_functions
 
 WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-fPIC", "-shared"]
 ROBOTS = ["planar2.yaml", "rrp3.yaml", "puma560.yaml"]
@@ -24,10 +24,14 @@ def compilers() -> list[str]:
 
 
 def build(model, tmp_path, cc: str) -> ctypes.CDLL:
-    src = tmp_path / f"{model.name}_{cc}.c"
-    src.write_text("#include <math.h>\n\n" + "\n".join(model_functions(model).values()))
+    """All the model functions of ``model`` (and the runtime they need) as a shared library."""
+    src = tmp_path / f"src_{cc}"
+    src.mkdir()
+    for name, text in dynamics_files(model.name, model_functions(model)).items():
+        (src / name).write_text(text)
     lib = tmp_path / f"lib{model.name}_{cc}.so"
-    subprocess.run([cc, *WARNINGS, str(src), "-o", str(lib), "-lm"], check=True, capture_output=True, text=True)
+    c_files = sorted(str(p) for p in src.glob("*.c"))
+    subprocess.run([cc, *WARNINGS, *c_files, "-o", str(lib), "-lm"], check=True, capture_output=True, text=True)
     return ctypes.CDLL(str(lib))
 
 
@@ -46,7 +50,7 @@ def test_c_functions_match_numeric_model(robot_file, tmp_path):
     num = modelgen.numeric(model)
     n = model.n
     theta_std = num.theta_std()
-    geo = np.array(num._geo(0.0), dtype=float)
+    geo = np.array(num.geometry(), dtype=float)
     rng = np.random.default_rng(11)
     for cc in compilers():
         lib = build(model, tmp_path, cc)
@@ -89,9 +93,9 @@ def test_c_functions_match_numeric_model(robot_file, tmp_path):
 
 
 SCRIPT = (
-    "import sys, modelgen; from modelgen.emit.model_functions import model_functions; "
+    "import sys, modelgen; from modelgen.emit.model_functions import dynamics_files, model_functions; "
     "m = modelgen.derive(modelgen.load_robot(sys.argv[1])); "
-    "sys.stdout.write(''.join(model_functions(m).values()))"
+    "sys.stdout.write(''.join(dynamics_files(m.name, model_functions(m)).values()))"
 )
 
 
@@ -112,7 +116,7 @@ def test_c_expression_printer_precedence(tmp_path):
     """Quotients, powers and signs print with the right precedence: compiled C equals SymPy."""
     import sympy as sp
 
-    from modelgen.emit.model_functions import c_expr
+    from modelgen.emit.c_expr import c_expr
 
     x, y, z = sp.symbols("x y z", real=True)
     exprs = [

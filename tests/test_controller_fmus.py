@@ -27,7 +27,7 @@ def built(tmp_path_factory):
     for name in ("planar2", "planar2_payload"):
         robot = modelgen.load_robot(EXAMPLES / f"{name}.yaml")
         models = RobotModels.derive(robot)
-        result[name, "plant"] = build_fmu(plant_component(models).component, 2, out / f"{name}_plant.fmu")
+        result[name, "plant"] = build_fmu(plant_component(models), 2, out / f"{name}_plant.fmu")
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
     models = RobotModels.derive(robot)
     for law, structure in CASES:

@@ -37,8 +37,8 @@ def fmus(tmp_path_factory):
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
     models = RobotModels.derive(robot)
     return {
-        "plant": build_fmu(plant_component(models).component, 2, out / "plant.fmu"),
-        "plant3": build_fmu(plant_component(models).component, 3, out / "plant3.fmu"),
+        "plant": build_fmu(plant_component(models), 2, out / "plant.fmu"),
+        "plant3": build_fmu(plant_component(models), 3, out / "plant3.fmu"),
         "slotine_li": build_fmu(controller_component(models, "slotine_li"), 2, out / "sl.fmu"),
         "pd": build_fmu(controller_component(models, "pd"), 2, out / "pd.fmu"),
         "sine": build_fmu(trajectory_component("sine", 2), 2, out / "sine.fmu"),
@@ -227,12 +227,13 @@ def test_fmu_errors_stop_the_run_with_the_fmus_log(tmp_path):
             cosim.run(_channel_system(tmp_path, fmu, 5e-3, {"delay": 2e-3, "min_step": 1e-3}))
         msg = str(err.value)
         assert msg.startswith("channel: ") and "at t = 0" in msg, msg
-        assert "communication step 0.005 s exceeds the minimum delay 0.002 s" in msg, msg
+        assert "the communication step exceeds the minimum delay" in msg, msg
+        assert "step = 0.005, minimum delay = 0.002" in msg, msg
         # a bad parameter fails at initialisation, with the FMU's reason
         with pytest.raises(cosim.CosimError) as err:
             cosim.run(_channel_system(tmp_path, fmu, 1e-3, {"delay": 1e-3, "min_step": -1.0}))
         msg = str(err.value)
-        assert "initialisation failed" in msg and "min_step must be positive, got -1" in msg, msg
+        assert "initialisation failed" in msg and "min_step must be positive (min_step = -1)" in msg, msg
 
 
 def test_connections_join_outputs_to_inputs_and_loops_must_converge(fmus, tmp_path):

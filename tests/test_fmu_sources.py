@@ -25,7 +25,7 @@ def fmu_files(tmp_path_factory):
     robot = modelgen.load_robot(EXAMPLES / "rrp3.yaml")  # prismatic joint, numeric inertials, standard θ
     models = RobotModels.derive(robot)
     comps = [
-        plant_component(models).component,
+        plant_component(models),
         controller_component(models, "robust_unmodeled", "eq41"),
         controller_component(models, "inverse_dynamics"),
         trajectory_component("via", 3),

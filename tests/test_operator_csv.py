@@ -42,8 +42,7 @@ from fmpy.validation import validate_fmu
 from modelgen.cli import main
 from modelgen.errors import TableError
 from modelgen.fmu.build import CFLAGS, build_fmu
-from modelgen.fmu.teleop_bodies import human_operator_component
-from modelgen.generate import teleop_components
+from modelgen.fmu.teleop import human_operator_component, teleop_components
 from modelgen.package import default_operator_table
 from modelgen.spec.force_table import (
     LINE_MAX,

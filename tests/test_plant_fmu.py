@@ -31,7 +31,7 @@ def fmus(tmp_path_factory):
     for name in ("planar2", "puma560"):
         robot = modelgen.load_robot(EXAMPLES / f"{name}.yaml")
         models = RobotModels.derive(robot)
-        comp = plant_component(models).component
+        comp = plant_component(models)
         for version in (2, 3):
             built[name, version] = build_fmu(comp, version, out / f"fmi{version}" / f"{name}_plant.fmu")
     return built
@@ -170,7 +170,7 @@ def test_time_varying_and_motor_plants_match_solve_ivp(robot_file, tmp_path):
     """Eq. (3) with ∂D/∂t q̇ (smoothly varying payload) and Eq. (50) with DC motors, against solve_ivp."""
     robot = modelgen.load_robot(EXAMPLES / robot_file)
     models = RobotModels.derive(robot)
-    path = build_fmu(plant_component(models).component, 2, tmp_path / "plant.fmu")
+    path = build_fmu(plant_component(models), 2, tmp_path / "plant.fmu")
     num = modelgen.numeric(models.model)
     n = robot.dof
     q0 = np.linspace(0.3, -0.2, n)
@@ -196,7 +196,7 @@ def test_unmodeled_actuator_lag_h3(tmp_path):
     """h3_gain = 1: the applied torque is the first-order lag of tau (time constant T3), Eq. (5)."""
     robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
     models = RobotModels.derive(robot)
-    path = build_fmu(plant_component(models).component, 2, tmp_path / "plant.fmu")
+    path = build_fmu(plant_component(models), 2, tmp_path / "plant.fmu")
     plant = Plant(path, {"h3_gain": 1.0, "h3_time_constant": 0.1})
     plant.set({"tau[1]": 2.0, "tau[2]": 0.0})  # the lag state starts at the initial input, 0
     for _ in range(300):

@@ -25,7 +25,7 @@ def test_rnea_bias_and_polarised_regressor_equal_christoffel_forms(robot_file):
     )
     f_y = casadi_function("Y", model.tape, args, [("Y", model.Y_recursive_compact)])
     rng = np.random.default_rng(21)
-    geo = num._geo(0.0)
+    geo = num.geometry()
     for _ in range(10):
         q, qd, v, vd = (rng.uniform(-2, 2, model.n) for _ in range(4))
         h_ref = num.C(q, qd) @ qd + num.phi(q)  # Christoffel C from the Lagrangian derivation

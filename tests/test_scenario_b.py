@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 
 import cosim
 from modelgen.fmu.build import build_fmu
-from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
+from modelgen.fmu.teleop import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")

@@ -24,7 +24,7 @@ from cosim.analysis import (
 )
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.channel import channel_component
-from modelgen.fmu.teleop_bodies import (
+from modelgen.fmu.teleop import (
     environment_component,
     human_operator_component,
     master_component,

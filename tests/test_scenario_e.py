@@ -32,7 +32,7 @@ from modelgen.fmu.channel import channel_component
 from modelgen.fmu.controllers import controller_component
 from modelgen.fmu.plant import plant_component
 from modelgen.fmu.robot_models import RobotModels
-from modelgen.fmu.teleop_bodies import human_operator_component, master_component
+from modelgen.fmu.teleop import human_operator_component, master_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 SYSTEM = ROOT / "examples" / "systems" / "teleop_e_two_link_slave.yaml"
@@ -60,7 +60,7 @@ def runs(tmp_path_factory):
         "teleop_master": master_component(),
         "channel_delay_strict": channel_component(delay_min_positive=True),
         "planar2_slotine_li": controller_component(models, "slotine_li"),
-        "planar2_plant": plant_component(models).component,
+        "planar2_plant": plant_component(models),
     }
     for name, comp in comps.items():
         build_fmu(comp, 2, out / f"{name}.fmu")

@@ -32,7 +32,7 @@ from scipy.integrate import solve_ivp
 import cosim
 from cosim import analysis as an
 from modelgen.fmu.build import build_fmu
-from modelgen.fmu.teleop_bodies import (
+from modelgen.fmu.teleop import (
     environment_component,
     human_operator_component,
     master_component,

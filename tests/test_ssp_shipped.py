@@ -78,7 +78,7 @@ def wave_tree(tmp_path_factory) -> Path:
     """A tree like the repository's: the shipped scenario (d) wave-variable files in examples/systems/, its FMI 2
     FMUs built into generated/teleop/."""
     from modelgen.fmu.build import build_fmu
-    from modelgen.generate import teleop_components
+    from modelgen.fmu.teleop import teleop_components
 
     if shutil.which("gcc") is None:
         pytest.skip("needs gcc")

@@ -29,7 +29,7 @@ from fmpy.validation import validate_fmu
 from fmu_driver import FmuDriver
 
 from modelgen.fmu.build import build_fmu
-from modelgen.fmu.teleop_bodies import (
+from modelgen.fmu.teleop import (
     ENVIRONMENTS,
     PROFILES,
     environment_component,

@@ -35,7 +35,7 @@ from reference import teleop_laws as tl
 from scipy.integrate import solve_ivp
 
 from modelgen.fmu.build import CFLAGS, build_fmu
-from modelgen.fmu.teleop_bodies import environment_component, human_operator_component, slave_component
+from modelgen.fmu.teleop import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import LAWS, teleop_controller_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")

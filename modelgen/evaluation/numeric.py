@@ -75,7 +75,7 @@ class NumericModel:
         self._f_Ddot = ca.Function("Ddot", [cq, cqd, cth, cgeo], [Mdot])
         self._static = not self._rate_order
         self._theta_std_cache = np.array(self._theta_std(self.parameter_values(0.0)), dtype=float)
-        self._geo_cache = self._geo(0.0)
+        self._geo_cache = self.geometry(0.0)
         values = self._values(0.0)
         self._J = np.array([float(sp.sympify(x).xreplace(values)) for x in model.J.diagonal()], dtype=float)
         self._B = np.array([float(sp.sympify(x).xreplace(values)) for x in model.B_bar.diagonal()], dtype=float)
@@ -91,7 +91,8 @@ class NumericModel:
     def _rates(self, t: float) -> list[float]:
         return [0.0 if p.symbol in self._fixed else p.rate(t) for p in self._rate_order]
 
-    def _geo(self, t: float) -> list[float]:
+    def geometry(self, t: float = 0.0) -> list[float]:
+        """Values of the geometry parameters (the ``geo`` array of the C model functions); constant in time."""
         if getattr(self, "_geo_cache", None) is not None:
             return self._geo_cache
         values = self.parameter_values(t)
@@ -125,29 +126,29 @@ class NumericModel:
     # -- model functions --------------------------------------------------------------
     def D(self, q: ArrayLike, t: float = 0.0) -> np.ndarray:
         """Inertia matrix D(q, t)."""
-        return np.array(self._f_D(_vec(q, self.n), self.theta_std(t), self._geo(t)))
+        return np.array(self._f_D(_vec(q, self.n), self.theta_std(t), self.geometry(t)))
 
     def dDdt(self, q: ArrayLike, t: float = 0.0) -> np.ndarray:
         """∂D(q, t)/∂t = D(q; θ̇(t)), D being linear in θ."""
         rates = np.array(self._theta_std_rate(self.parameter_values(t), self._rates(t)), dtype=float)
-        return np.array(self._f_D(_vec(q, self.n), rates, self._geo(t)))
+        return np.array(self._f_D(_vec(q, self.n), rates, self.geometry(t)))
 
     def Ddot(self, q: ArrayLike, qd: ArrayLike, t: float = 0.0) -> np.ndarray:
         """M = dD/dt − ∂D/∂t = Σ_k ∂D/∂q_k q̇_k (Eq. 4), by CasADi AD of D(q)."""
-        return np.array(self._f_Ddot(_vec(q, self.n), _vec(qd, self.n), self.theta_std(t), self._geo(t)))
+        return np.array(self._f_Ddot(_vec(q, self.n), _vec(qd, self.n), self.theta_std(t), self.geometry(t)))
 
     def C(self, q: ArrayLike, qd: ArrayLike, t: float = 0.0) -> np.ndarray:
         """Christoffel-form C(q, q̇, t)."""
-        return np.array(self._f_C(_vec(q, self.n), _vec(qd, self.n), self.theta_std(t), self._geo(t)))
+        return np.array(self._f_C(_vec(q, self.n), _vec(qd, self.n), self.theta_std(t), self.geometry(t)))
 
     def phi(self, q: ArrayLike, t: float = 0.0) -> np.ndarray:
         """Gravity vector φ(q, t)."""
-        return np.array(self._f_phi(_vec(q, self.n), self.theta_std(t), self._geo(t))).reshape(-1)
+        return np.array(self._f_phi(_vec(q, self.n), self.theta_std(t), self.geometry(t))).reshape(-1)
 
     def Y(self, q: ArrayLike, qd: ArrayLike, v: ArrayLike, vd: ArrayLike) -> np.ndarray:
         """Regressor Y(q, q̇, v, v̇): D v̇ + C v + φ = Y θ."""
         n = self.n
-        return np.array(self._f_Y(_vec(q, n), _vec(qd, n), _vec(v, n), _vec(vd, n), self._geo(0.0)))
+        return np.array(self._f_Y(_vec(q, n), _vec(qd, n), _vec(v, n), _vec(vd, n), self.geometry(0.0)))
 
     def Y_actuated(self, q: ArrayLike, qd: ArrayLike, v: ArrayLike, vd: ArrayLike) -> np.ndarray:
         """[Y, diag(v̇), diag(v)] for the actuated model (Eq. 50)."""
@@ -166,7 +167,7 @@ class NumericModel:
     def mass_and_bias(self, q: ArrayLike, qd: ArrayLike, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(D + J, h) with h = (∂D/∂t + C + B̄) q̇ + φ (Eq. 3 / Eq. 50)."""
         qd = _vec(qd, self.n)
-        M, h = self._f_dyn(_vec(q, self.n), qd, self.theta_std(t), self._rate_vector(t), self._geo(t))
+        M, h = self._f_dyn(_vec(q, self.n), qd, self.theta_std(t), self._rate_vector(t), self.geometry(t))
         M = np.array(M)
         M[np.diag_indices(self.n)] += self._J
         return M, np.array(h).reshape(-1) + self._B * qd

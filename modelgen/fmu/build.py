@@ -12,6 +12,7 @@ renamed into place.
 from __future__ import annotations
 
 import hashlib
+import importlib.resources
 import os
 import re
 import shutil
@@ -24,10 +25,17 @@ from pathlib import Path
 from ..package import __version__, environment, read_template_file
 from .component import CAUSALITIES, UNITS, VARIABILITIES, Component
 
+#: The generic FMI layer (templates/fmu, verbatim) and the official headers of the standard (FMPy's c-code/).
 GENERIC = {
-    2: ("fmu_core.h", "fmu_core.c", "fmi2_abi.h", "fmi2_functions.c"),
-    3: ("fmu_core.h", "fmu_core.c", "fmi3_abi.h", "fmi3_functions.c"),
+    2: ("fmu_core.h", "fmu_core.c", "fmi2_functions.c"),
+    3: ("fmu_core.h", "fmu_core.c", "fmi3_functions.c"),
 }
+STANDARD_HEADERS = {
+    2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
+    3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"),
+}
+#: Runtime files (templates/runtime/<name>.c and .h) of every FMU: faults of the core, text of the FMI layer.
+RUNTIME_ALWAYS = ("rt_fault", "rt_text")
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 CFLAGS = ["-std=c99", "-O2", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
@@ -82,10 +90,14 @@ def render(component: Component, fmi_version: int) -> Rendered:
     initial_unknowns = [v for v in outputs if v["initial"] in (None, "approx", "calculated")]
     used_units = sorted({v.unit for v in component.variables if v.unit})
     units = [{"name": u, "base": UNITS[u]} for u in used_units]
-    per_model = {
-        "model.c": component.model_source,
-        **component.extra_sources,
-    }
+    glue = env.get_template(component.glue_template).render(
+        model_identifier=component.model_identifier,
+        core=component.core,
+        outputs_follow_inputs=component.outputs_follow_inputs,
+        update_reads_outputs=component.update_reads_outputs,
+        **component.glue_context,
+    )
+    per_model = {"model.c": glue, **component.sources}
     # The token hashes everything that defines the FMU except the token itself.
     digest = hashlib.sha256()
     for name in sorted(per_model):
@@ -103,8 +115,8 @@ def render(component: Component, fmi_version: int) -> Rendered:
         "description": component.description,
         "source": component.source,
         "version": __version__,
+        "core": component.core,
         "variables": variables,
-        "fields": component.fields,
         "outputs": outputs,
         "initial_unknowns": initial_unknowns,
         "units": units,
@@ -116,28 +128,22 @@ def render(component: Component, fmi_version: int) -> Rendered:
     files["sources/variables.c"] = env.get_template("fmu/variables.c.j2").render(context)
     for name in GENERIC[fmi_version]:
         files[f"sources/{name}"] = read_template_file(f"fmu/{name}")
+    for name in sorted({*RUNTIME_ALWAYS, *component.runtime}):
+        for suffix in (".h", ".c"):
+            files[f"sources/{name}{suffix}"] = read_template_file(f"runtime/{name}{suffix}")
+    for name in STANDARD_HEADERS[fmi_version]:
+        files[f"sources/{name}"] = standard_header(name)
+    context["c_files"] = sorted(n.split("/", 1)[1] for n in files if n.startswith("sources/") and n.endswith(".c"))
     files["modelDescription.xml"] = env.get_template(f"fmu/fmi{fmi_version}_model_description.xml.j2").render(context)
     if fmi_version == 3:
-        c_files = sorted(n.split("/", 1)[1] for n in files if n.startswith("sources/") and n.endswith(".c"))
-        files["sources/buildDescription.xml"] = _build_description(component.model_identifier, c_files)
+        files["sources/buildDescription.xml"] = env.get_template("fmu/fmi3_build_description.xml.j2").render(context)
     resources = {f"resources/{name}": data for name, data in component.resources.items()}
     return Rendered(files, token, resources)
 
 
-def _build_description(model_identifier: str, c_files: list[str]) -> str:
-    lines = [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        '<fmiBuildDescription fmiVersion="3.0">',
-        f'  <BuildConfiguration modelIdentifier="{model_identifier}">',
-        '    <SourceFileSet language="C99">',
-        *[f'      <SourceFile name="{name}"/>' for name in c_files],
-        "    </SourceFileSet>",
-        '    <Library name="m"/>',
-        "  </BuildConfiguration>",
-        "</fmiBuildDescription>",
-        "",
-    ]
-    return "\n".join(lines)
+def standard_header(name: str) -> str:
+    """An official FMI 2.0 / 3.0 header, as FMPy ships it (``fmpy/c-code``)."""
+    return (importlib.resources.files("fmpy") / "c-code" / name).read_text(encoding="utf-8")
 
 
 _OBJECTS: dict[str, bytes] = {}  # compiled object files by content hash, for this process

@@ -71,8 +71,7 @@ import math
 import re
 from collections.abc import Mapping
 
-from ..package import environment
-from .component import Component, Field, Variable
+from .component import Component, ComponentBuilder
 
 _C_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 MAX_CAPACITY = 1 << 20
@@ -131,15 +130,18 @@ def channel_component(
             f"min_step = {starts['min_step']} s needs {needed} samples"
         )
 
-    variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]
+    kind = "wave-variable (scattering) channel" if wave else "delay channel"
+    S = signals
+    b = ComponentBuilder(
+        model_id,
+        f"Bidirectional {kind} with {S} signal(s) per direction, constant/time-varying delay, jitter and "
+        f"packet loss (Teleoperation with Communication Time Delay)",
+        "models/channel/channel.c.j2",
+        f"channel_component(signals={S}, capacity={capacity}, wave={wave}, delay_min_positive={not feedthrough})",
+    )
     for key, unit, _, text in _PARAMS:
         if key in starts:
-            variables.append(
-                Variable(
-                    key, key, "parameter", "fixed", start=starts[key], initial="exact", unit=unit, description=text
-                )
-            )
-    S = signals
+            b.parameter(key, starts[key], unit, text)
     if wave:
         names = {"in_fwd": "v_m", "in_bwd": "F_s", "out_fwd": "v_sd", "out_bwd": "F_md"}
         texts = {
@@ -156,38 +158,26 @@ def channel_component(
             "out_fwd": "forward value received at the slave side",
             "out_bwd": "backward value received at the master side",
         }
-    for field in ("in_fwd", "in_bwd"):
+    for member in ("in_fwd", "in_bwd"):
         for i in range(S):
-            variables.append(
-                Variable(
-                    f"{names[field]}[{i + 1}]",
-                    f"{field}[{i}]",
-                    "input",
-                    "continuous",
-                    start=0.0,
-                    description=f"{texts[field]}, signal {i + 1}",
-                )
-            )
+            b.input(f"{names[member]}[{i + 1}]", "", f"{texts[member]}, signal {i + 1}", member=f"{member}[{i}]")
 
-    def deps(field: str, i: int) -> tuple[str, ...]:
+    def deps(member: str, i: int) -> tuple[str, ...]:
         """Inputs an output depends on directly: through the delay line only in the feedthrough variant; in
         wave mode always on its own side's input (F_md on v_m, v_sd on F_s: the local algebra)."""
-        through = names["in_fwd" if field == "out_fwd" else "in_bwd"]  # the input at the other end of the line
-        local = names["in_bwd" if field == "out_fwd" else "in_fwd"]  # the input at the output's own side
+        through = names["in_fwd" if member == "out_fwd" else "in_bwd"]  # the input at the other end of the line
+        local = names["in_bwd" if member == "out_fwd" else "in_fwd"]  # the input at the output's own side
         sources = ([through] if feedthrough else []) + ([local] if wave else [])
         return tuple(f"{label}[{i + 1}]" for label in sorted(sources))
 
-    for field in ("out_fwd", "out_bwd"):
+    for member in ("out_fwd", "out_bwd"):
         for i in range(S):
-            variables.append(
-                Variable(
-                    f"{names[field]}[{i + 1}]",
-                    f"{field}[{i}]",
-                    "output",
-                    "continuous",
-                    description=f"{texts[field]}, signal {i + 1}",
-                    depends_on=deps(field, i),
-                )
+            b.output(
+                f"{names[member]}[{i + 1}]",
+                "",
+                f"{texts[member]}, signal {i + 1}",
+                depends_on=deps(member, i),
+                member=f"{member}[{i}]",
             )
     if wave:
         for block, (label, text) in enumerate(
@@ -198,63 +188,22 @@ def channel_component(
                 ("w_m", "backward wave received at the master side"),
             )
         ):
-            received = label in ("u_s", "w_m")  # outputs: what a decoder beside the channel needs
             for i in range(S):
-                variables.append(
-                    Variable(
-                        f"{label}[{i + 1}]",
-                        f"wave[{block * S + i}]",
-                        "output" if received else "local",
-                        "continuous",
-                        description=f"{text}, signal {i + 1}",
-                        # through the line only with feedthrough (zero delay solves both sides together)
-                        depends_on=(f"F_s[{i + 1}]", f"v_m[{i + 1}]") if received and feedthrough else (),
-                    )
-                )
-
-    fields = [
-        Field("time"),
-        *[Field(key) for key, *_ in _PARAMS if key in starts],
-        Field("in_fwd", S, "inputs, master side"),
-        Field("in_bwd", S, "inputs, slave side"),
-        Field("out_fwd", S, "outputs, slave side"),
-        Field("out_bwd", S, "outputs, master side"),
-        *([Field("wave", 4 * S, "u_m, u_s, w_s, w_m")] if wave else []),
-        Field("buf_fwd", capacity * (S + 2), "forward ring buffer: records (time stamp, jitter, values)"),
-        Field("buf_bwd", capacity * (S + 2), "backward ring buffer"),
-        Field("ring", 4, "head and count of the forward and backward buffers"),
-        Field("shown", 2 * (S + 2), "per direction: valid, time stamp, values of the sample shown"),
-        Field("fate", 4, "per direction: next sample lost (0/1), its jitter"),
-        Field("rng", 4, "per direction: xorshift64* state as two exact 32-bit halves"),
-    ]
-    model_c = (
-        environment()
-        .get_template("fmu/channel_model.c.j2")
-        .render(
-            model_identifier=model_id,
-            signals=S,
-            capacity=capacity,
-            wave=wave,
-            feedthrough=feedthrough,
-            starts=[{"field": k, "name": k, "value": repr(v)} for k, v in starts.items()],
-        )
-    )
-    kind = "wave-variable (scattering) channel" if wave else "delay channel"
-    return Component(
-        model_identifier=model_id,
-        description=(
-            f"Bidirectional {kind} with {S} signal(s) per direction, constant/time-varying delay, jitter and "
-            f"packet loss (Teleoperation with Communication Time Delay)"
-        ),
-        variables=variables,
-        fields=fields,
-        model_source=model_c,
-        source=(
-            f"channel_component(signals={S}, capacity={capacity}, wave={wave}, delay_min_positive={not feedthrough})"
-        ),
-        stop_time=2.0,
-        step_size=1e-3,
-    )
+                name, member, text_i = f"{label}[{i + 1}]", f"wave[{block * S + i}]", f"{text}, signal {i + 1}"
+                if label in ("u_s", "w_m"):  # outputs: what a decoder beside the channel needs
+                    # through the line only with feedthrough (zero delay solves both sides together)
+                    dep = (f"F_s[{i + 1}]", f"v_m[{i + 1}]") if feedthrough else ()
+                    b.output(name, "", text_i, depends_on=dep, member=member)
+                else:
+                    b.local(name, text_i, member=member, group="y")
+    b.member("x", "buf_fwd", capacity * (S + 2), "forward ring buffer: records (time stamp, jitter, values)")
+    b.member("x", "buf_bwd", capacity * (S + 2), "backward ring buffer")
+    b.member("x", "ring", 4, "head and count of the forward and backward buffers")
+    b.member("x", "shown", 2 * (S + 2), "per direction: valid, time stamp, values of the sample shown")
+    b.member("x", "fate", 4, "per direction: next sample lost (0/1), its jitter")
+    b.member("x", "rng", 4, "per direction: xorshift64* state as two exact 32-bit halves")
+    context = {"signals": S, "capacity": capacity, "wave": wave, "feedthrough": feedthrough}
+    return b.build(context)
 
 
 def _start_values(wave: bool, delay_min_positive: bool, defaults: dict[str, object]) -> dict[str, float]:

@@ -15,60 +15,42 @@ input held over the step, so no output depends directly on an input.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import sympy as sp
 
-from ..derivation import SymbolicModel
-from ..emit.model_functions import c_expr, prototype
-from ..package import environment
+from ..emit.c_expr import c_expr
+from ..emit.model_functions import dynamics_files
 from ..spec.profiles import TimeProfile
 from ..spec.robot import RobotSpec
-from .component import Component, Field, Variable
+from .component import Component, ComponentBuilder
 from .robot_models import RobotModels
 
 DEFAULT_SOLVER_STEP = 1e-3
 
 
-def _profile_code(index: int, profile: TimeProfile) -> str:
-    p, pd = f"p[{index}]", f"pd[{index}]"
+def _profile(index: int, name: str, profile: TimeProfile) -> dict[str, object]:
+    """What the profile macro of templates/models/manipulator/_profile.c.j2 needs (C literals)."""
+    r = repr
+    out: dict[str, object] = {"index": index, "name": name, "kind": profile.kind}
     if profile.kind == "sine":
-        arg = f"{profile.omega!r} * t + {profile.phase!r}"
-        return (
-            f"    {p} = {profile.offset!r} + {profile.amplitude!r} * sin({arg});\n"
-            f"    {pd} = {profile.amplitude * profile.omega!r} * cos({arg});"
+        out.update(
+            offset=r(profile.offset),
+            amplitude=r(profile.amplitude),
+            omega=r(profile.omega),
+            phase=r(profile.phase),
+            rate_amplitude=r(profile.amplitude * profile.omega),
         )
+        return out
     ts, vs = profile.times, profile.values
+    out["points"] = [r(v) for v in vs]
     if profile.kind == "steps":
-        lines = [f"    {p} = {vs[0]!r};"]
-        for tk, vk in zip(ts, vs[1:]):
-            lines.append(f"    if (t >= {tk!r}) {p} = {vk!r};")
-        return "\n".join(lines)
-    lines = [f"    {p} = {vs[0]!r};", f"    if (t >= {ts[-1]!r}) {p} = {vs[-1]!r};"]
-    for k in range(len(ts) - 1):
-        slope = (vs[k + 1] - vs[k]) / (ts[k + 1] - ts[k])
-        lines.append(
-            f"    if (t >= {ts[k]!r} && t < {ts[k + 1]!r}) {{ {p} = {vs[k]!r} + {slope!r} * (t - {ts[k]!r}); "
-            f"{pd} = {slope!r}; }}"
-        )
-    return "\n".join(lines)
-
-
-@dataclass(frozen=True)
-class PlantSources:
-    """The plant component and the symbolic model it was made from."""
-
-    component: Component
-    model: SymbolicModel
-
-
-def dynamics_sources(robot_id: str, functions: dict[str, str]) -> tuple[str, str]:
-    """(header, source) of ``<robot>_dynamics`` holding only the given model functions."""
-    guard = f"{robot_id.upper()}_DYNAMICS_H"
-    prototypes = [prototype(text) for text in functions.values()]
-    header = "\n".join([f"#ifndef {guard}", f"#define {guard}", "", *prototypes, "", "#endif", ""])
-    source = "\n".join([f'#include <math.h>\n\n#include "{robot_id}_dynamics.h"\n', *functions.values()])
-    return header, source
+        out["jumps"] = [(r(tk), r(vk)) for tk, vk in zip(ts, vs[1:])]
+        return out
+    out.update(last_time=r(ts[-1]), last_value=r(vs[-1]))
+    out["segments"] = [
+        {"t0": r(ts[k]), "t1": r(ts[k + 1]), "v0": r(vs[k]), "slope": r((vs[k + 1] - vs[k]) / (ts[k + 1] - ts[k]))}
+        for k in range(len(ts) - 1)
+    ]
+    return out
 
 
 def _joint_units(robot: RobotSpec, i: int) -> tuple[str, str, str, str]:
@@ -77,7 +59,7 @@ def _joint_units(robot: RobotSpec, i: int) -> tuple[str, str, str, str]:
     return "rad", "rad/s", "rad/s2", "N.m"
 
 
-def plant_component(models: RobotModels) -> PlantSources:
+def plant_component(models: RobotModels) -> Component:
     """Build the plant :class:`Component` of a robot from its derived models."""
     robot, model = models.robot, models.parametrized
     robot_p = model.robot
@@ -87,153 +69,32 @@ def plant_component(models: RobotModels) -> PlantSources:
     names = {s: f"p[{k}]" for s, k in index.items()}
     rates = model.parameter_rates
     names.update({rates[s]: f"pd[{index[s]}]" for s in rates})
-    theta = [c_expr(sp.sympify(e), names) for e in model.theta_std_values]
-    theta_rate = [c_expr(sp.sympify(e), names) for e in model.theta_std_rates]
-    geo = [c_expr(s, names) for s in model.geometry_symbols]
-    J = [c_expr(sp.sympify(e), names) for e in model.J.diagonal()]
-    B = [c_expr(sp.sympify(e), names) for e in model.B_bar.diagonal()]
-    varying = [
-        {"name": p.name, "kind": p.profile.kind, "code": _profile_code(k, p.profile)}
-        for k, p in enumerate(params)
-        if p.profile is not None
-    ]
-    checks = []
-    for joint in robot_p.joints:
-        m = joint.inertial.mass
-        if m in index:
-            checks.append(
-                {"name": m.name, "index": index[m], "condition": f"d->par[{index[m]}] > 0.0", "expected": "positive"}
-            )
     robot_id = robot.name
-    model_id = f"{robot_id}_plant"
-    env = environment()
-    model_c = env.get_template("fmu/plant_model.c.j2").render(
-        model_identifier=model_id,
-        robot=robot_id,
-        n=n,
-        source=robot.source,
-        n_params=max(len(params), 1),
-        n_theta=len(model.theta_std),
-        n_geo=len(model.geometry_symbols),
-        params=[{"name": p.name, "start": repr(float(p.nominal))} for p in params],
-        solver_step=repr(DEFAULT_SOLVER_STEP),
-        varying=varying,
-        theta=theta,
-        theta_rate=theta_rate,
-        geo=geo,
-        J=J,
-        B=B,
-        param_checks=checks,
+    b = ComponentBuilder(
+        f"{robot_id}_plant",
+        f"Plant of {robot.name}: rigid-body dynamics (Eqs. 3, 50) with unmodeled terms (Eq. 5)",
+        "models/manipulator/plant.c.j2",
+        robot.source,
     )
-    functions = models.parametrized_functions
-    header, dynamics_c = dynamics_sources(robot_id, {k: functions[k] for k in ("D", "h")})
-
-    variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]
     for k, p in enumerate(params):
-        if p.profile is not None:
-            continue
-        variables.append(
-            Variable(
-                p.name,
-                f"par[{k}]",
-                "parameter",
-                "fixed",
-                start=float(p.nominal),
-                initial="exact",
-                unit=p.unit if p.unit in _KNOWN_UNITS else "",
-                description=p.description or p.name,
-            )
-        )
+        if p.profile is None:  # time-varying parameters follow their profile (fixed at generation)
+            unit = p.unit if p.unit in _KNOWN_UNITS else ""
+            b.parameter(p.name, float(p.nominal), unit, p.description or p.name, member=f"par[{k}]")
+    nominal = [float(p.nominal) for p in params]  # time-varying ones too (their profile overrides them)
+    b.member("p", "par", max(len(params), 1), "named parameters", starts=nominal)
     for i in range(n):
         qu, vu, _au, _tu = _joint_units(robot, i)
         jn = robot.joints[i].name
-        variables.append(
-            Variable(
-                f"q0[{i + 1}]",
-                f"q0[{i}]",
-                "parameter",
-                "fixed",
-                start=0.0,
-                initial="exact",
-                unit=qu,
-                description=f"initial position of joint {jn}",
-            )
-        )
-        variables.append(
-            Variable(
-                f"qd0[{i + 1}]",
-                f"qd0[{i}]",
-                "parameter",
-                "fixed",
-                start=0.0,
-                initial="exact",
-                unit=vu,
-                description=f"initial velocity of joint {jn}",
-            )
-        )
-    variables += [
-        Variable(
-            "solver_step",
-            "solver_step",
-            "parameter",
-            "fixed",
-            start=DEFAULT_SOLVER_STEP,
-            initial="exact",
-            unit="s",
-            description="largest RK4 step inside a communication step",
-        ),
-        Variable(
-            "h1_gain",
-            "h1_gain",
-            "parameter",
-            "fixed",
-            start=0.0,
-            initial="exact",
-            description="gain of the unmodeled term H1[q'] added to the torque (Eq. 5)",
-        ),
-        Variable(
-            "h1_time_constant",
-            "h1_time_constant",
-            "parameter",
-            "fixed",
-            start=0.05,
-            initial="exact",
-            unit="s",
-            description="time constant of H1",
-        ),
-        Variable(
-            "h3_gain",
-            "h3_gain",
-            "parameter",
-            "fixed",
-            start=0.0,
-            initial="exact",
-            description="share of the first-order actuator lag H3 (0 = ideal actuator, 1 = full lag)",
-        ),
-        Variable(
-            "h3_time_constant",
-            "h3_time_constant",
-            "parameter",
-            "fixed",
-            start=0.05,
-            initial="exact",
-            unit="s",
-            description="time constant of the actuator lag H3",
-        ),
-    ]
+        b.parameter(f"q0[{i + 1}]", 0.0, qu, f"initial position of joint {jn}")
+        b.parameter(f"qd0[{i + 1}]", 0.0, vu, f"initial velocity of joint {jn}")
+    b.parameter("solver_step", DEFAULT_SOLVER_STEP, "s", "largest RK4 step inside a communication step")
+    b.parameter("h1_gain", 0.0, "", "gain of the unmodeled term H1[q'] added to the torque (Eq. 5)")
+    b.parameter("h1_time_constant", 0.05, "s", "time constant of H1")
+    b.parameter("h3_gain", 0.0, "", "share of the first-order actuator lag H3 (0 = ideal actuator, 1 = full lag)")
+    b.parameter("h3_time_constant", 0.05, "s", "time constant of the actuator lag H3")
     for i in range(n):
-        _qu, _vu, _au, tu = _joint_units(robot, i)
-        variables.append(
-            Variable(
-                f"tau[{i + 1}]",
-                f"tau[{i}]",
-                "input",
-                "continuous",
-                start=0.0,
-                unit=tu,
-                description=f"commanded joint torque/force u of joint {robot.joints[i].name}",
-            )
-        )
+        text = f"commanded joint torque/force u of joint {robot.joints[i].name}"
+        b.input(f"tau[{i + 1}]", _joint_units(robot, i)[3], text)
     for label, unit_index, text in (
         ("q", 0, "position"),
         ("qd", 1, "velocity"),
@@ -242,43 +103,29 @@ def plant_component(models: RobotModels) -> PlantSources:
     ):
         for i in range(n):
             unit = _joint_units(robot, i)[unit_index]
-            variables.append(
-                Variable(
-                    f"{label}[{i + 1}]",
-                    f"{label}[{i}]",
-                    "output",
-                    "continuous",
-                    unit=unit,
-                    description=f"{text} of joint {robot.joints[i].name}",
-                )
-            )
-    fields = [
-        Field("time"),
-        Field("par", max(len(params), 1), "named parameters"),
-        Field("q0", n),
-        Field("qd0", n),
-        Field("solver_step"),
-        Field("h1_gain"),
-        Field("h1_time_constant"),
-        Field("h3_gain"),
-        Field("h3_time_constant"),
-        Field("tau", n, "inputs"),
-        Field("q", n),
-        Field("qd", n),
-        Field("qdd", n),
-        Field("tau_applied", n),
-        Field("x", 4 * n, "state: q, qd, lag state x3, H1 state x1"),
+            b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {robot.joints[i].name}")
+    b.member("x", "x", 4 * n, "state: q, qd, lag state x3, H1 state x1")
+    checks = [
+        {"name": joint.inertial.mass.name, "index": index[joint.inertial.mass]}
+        for joint in robot_p.joints
+        if joint.inertial.mass in index
     ]
-    component = Component(
-        model_identifier=model_id,
-        description=f"Plant of {robot.name}: rigid-body dynamics (Eqs. 3, 50) with unmodeled terms (Eq. 5)",
-        variables=variables,
-        fields=fields,
-        model_source=model_c,
-        extra_sources={f"{robot_id}_dynamics.c": dynamics_c, f"{robot_id}_dynamics.h": header},
-        source=robot.source,
-    )
-    return PlantSources(component, model)
+    context = {
+        "robot": robot_id,
+        "n": n,
+        "n_params": max(len(params), 1),
+        "n_theta": len(model.theta_std),
+        "n_geo": len(model.geometry_symbols),
+        "varying": [_profile(k, p.name, p.profile) for k, p in enumerate(params) if p.profile is not None],
+        "theta": [c_expr(sp.sympify(e), names) for e in model.theta_std_values],
+        "theta_rate": [c_expr(sp.sympify(e), names) for e in model.theta_std_rates],
+        "geo": [c_expr(s, names) for s in model.geometry_symbols],
+        "J": [c_expr(sp.sympify(e), names) for e in model.J.diagonal()],
+        "B": [c_expr(sp.sympify(e), names) for e in model.B_bar.diagonal()],
+        "param_checks": checks,
+    }
+    extra = dynamics_files(robot_id, {k: models.parametrized_functions[k] for k in ("D", "h")})
+    return b.build(context, runtime=("rt_linalg", "rt_ode"), extra_sources=extra, outputs_follow_inputs=False)
 
 
 _KNOWN_UNITS = {"kg", "m", "kg.m2", "s", "N.m.s", "V.s/rad", "N.m/A", "Ohm", "1", "rad", "N.m", "N"}

@@ -39,8 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..package import environment
-from .component import Component, Field, Variable
+from .component import Component, ComponentBuilder
 
 KINDS = ("cubic", "quintic", "lspb", "via", "sine")
 _C_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -234,84 +233,32 @@ def trajectory_component(
     model_id = f"{name}_{kind}"
     values = _start_values(kind, n, K, dict(defaults or {}))
 
-    variables = [Variable("time", "time", "independent", "continuous", description="simulation time", unit="s")]
-    layout = []
-    starts = []
-    offset = 0
+    source = f"trajectory_component({kind!r}, n={n}" + (f", via_points={K})" if kind == "via" else ")")
+    b = ComponentBuilder(
+        model_id,
+        f"Trajectory generator for {n} joint(s): {_DESCRIPTIONS[kind]} (Path Interpolation)",
+        f"models/trajectory/{kind}.c.j2",
+        source,
+    )
     for p in _PARAMS[kind]:
         flat = values[p.key].reshape(-1)
-        layout.append({"macro": f"P_{p.key.upper()}", "offset": offset, "size": flat.size, "key": p.key})
         for j, x in enumerate(flat):
             if p.shape == "scalar":
-                var_name, text = p.key, p.text
+                b.parameter(p.key, float(x), p.unit, p.text)
             elif p.shape == "joint":
-                var_name, text = f"{p.key}[{j + 1}]", f"{p.text} of joint {j + 1}"
+                b.parameter(f"{p.key}[{j + 1}]", float(x), p.unit, f"{p.text} of joint {j + 1}")
             elif p.shape == "via":
-                var_name, text = f"{p.key}[{j + 1}]", f"{p.text} {j + 1}"
-            else:
+                b.parameter(f"{p.key}[{j + 1}]", float(x), p.unit, f"{p.text} {j + 1}")
+            else:  # q_via[k n + i]: joint i at via point k
                 k, i = divmod(j, n)
-                var_name, text = f"{p.key}_{k + 1}[{i + 1}]", f"{p.text} of joint {i + 1} at via point {k + 1}"
-            variables.append(
-                Variable(
-                    var_name,
-                    f"par[{offset + j}]",
-                    "parameter",
-                    "fixed",
-                    start=float(x),
-                    initial="exact",
-                    unit=p.unit,
-                    description=text,
-                )
-            )
-            starts.append({"name": var_name, "value": repr(float(x))})
-        offset += flat.size
-    for block, (label, unit, text) in enumerate(
-        (
-            ("q_d", "rad", "desired position"),
-            ("qd_d", "rad/s", "desired velocity"),
-            ("qdd_d", "rad/s2", "desired acceleration"),
-        )
+                text = f"{p.text} of joint {i + 1} at via point {k + 1}"
+                b.parameter(f"{p.key}_{k + 1}[{i + 1}]", float(x), p.unit, text, member=f"{p.key}[{j}]")
+    for label, unit, text in (
+        ("q_d", "rad", "desired position"),
+        ("qd_d", "rad/s", "desired velocity"),
+        ("qdd_d", "rad/s2", "desired acceleration"),
     ):
         for i in range(n):
-            variables.append(
-                Variable(
-                    f"{label}[{i + 1}]",
-                    f"y[{block * n + i}]",
-                    "output",
-                    "continuous",
-                    unit=unit,
-                    description=f"{text} of joint {i + 1}",
-                )
-            )
-    # Parameters and outputs are packed in two arrays: a Field of size 1 would be a scalar
-    # member, which per-joint indexing (n = 1) cannot address.
-    fields = [
-        Field("time"),
-        Field("par", max(offset, 2), "parameters (offsets P_* in model.c)"),
-        Field("y", 3 * n, "outputs q_d, qd_d, qdd_d"),
-    ]
-    model_c = (
-        environment()
-        .get_template("fmu/trajectory_model.c.j2")
-        .render(
-            model_identifier=model_id,
-            kind=kind,
-            kind_description=_DESCRIPTIONS[kind],
-            n=n,
-            n_via=K,
-            layout=layout,
-            starts=starts,
-            slack=repr(SLACK),
-        )
-    )
-    source = f"trajectory_component({kind!r}, n={n}" + (f", via_points={K})" if kind == "via" else ")")
-    return Component(
-        model_identifier=model_id,
-        description=f"Trajectory generator for {n} joint(s): {_DESCRIPTIONS[kind]} (Path Interpolation)",
-        variables=variables,
-        fields=fields,
-        model_source=model_c,
-        source=source,
-        stop_time=_stop_time(kind, values),
-        step_size=1e-3,
-    )
+            b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {i + 1}")
+    context = {"kind_description": _DESCRIPTIONS[kind], "n": n, "n_via": K, "slack": repr(SLACK)}
+    return b.build(context, outputs_follow_inputs=False, stop_time=_stop_time(kind, values))

@@ -1,5 +1,5 @@
 /* fmi2_functions.c - FMI 2.0 co-simulation entry points over fmu_core. */
-#include "fmi2_abi.h"
+#include "fmi2Functions.h"
 #include "fmu_core.h"
 
 #define INSTANCE ((FmuInstance *)c)

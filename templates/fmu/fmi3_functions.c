@@ -6,7 +6,7 @@
  * instantiation functions).  A NULL instance never crashes: every function
  * taking one returns fmi3Error for it (fmi3FreeInstance ignores it).
  */
-#include "fmi3_abi.h"
+#include "fmi3Functions.h"
 #include "fmu_core.h"
 
 #include <stdio.h>

@@ -28,55 +28,6 @@ void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category
     instance->logger(instance, status, category, message);
 }
 
-/* Bytes of c in the output of fmu_printable: 1 (printable ASCII) or 4 (\xNN). */
-static size_t printable_width(char c) { return c >= 0x20 && c < 0x7F ? 1 : 4; }
-
-static size_t put_printable(char *out, size_t n, char c) {
-    static const char hex[] = "0123456789abcdef";
-    const unsigned int byte = (unsigned char)c;
-    if (printable_width(c) == 1) {
-        out[n++] = c;
-    } else {
-        out[n++] = '\\';
-        out[n++] = 'x';
-        out[n++] = hex[byte >> 4];
-        out[n++] = hex[byte & 0xFu];
-    }
-    return n;
-}
-
-const char *fmu_printable(char *out, size_t size, const char *text, int keep_tail) {
-    size_t length, width = 0, room, k, start = 0, end, n = 0;
-    if (size < 4) {
-        if (size > 0) out[0] = '\0';
-        return out;
-    }
-    if (text == NULL) text = "(null)";
-    length = strlen(text);
-    for (k = 0; k < length; k++) width += printable_width(text[k]);
-    room = size - 1;
-    end = length;
-    if (width > room) { /* keep what fits next to "..." */
-        width = 0;
-        if (keep_tail) {
-            for (start = length; start > 0 && width + printable_width(text[start - 1]) <= room - 3; start--)
-                width += printable_width(text[start - 1]);
-            memcpy(out, "...", 3);
-            n = 3;
-        } else {
-            for (end = 0; end < length && width + printable_width(text[end]) <= room - 3; end++)
-                width += printable_width(text[end]);
-        }
-    }
-    for (k = start; k < end; k++) n = put_printable(out, n, text[k]);
-    if (end < length) {
-        memcpy(out + n, "...", 3);
-        n += 3;
-    }
-    out[n] = '\0';
-    return out;
-}
-
 int fmu_allowed(FmuInstance *instance, const char *function, int states) {
     if (instance == NULL) return 0;
     if ((int)instance->state & states) return 1;
@@ -110,7 +61,7 @@ FmuInstance *fmu_instantiate(const char *name, const char *token, const char *re
     if (token == NULL || strcmp(token, FMU_INSTANTIATION_TOKEN) != 0) {
         char shown[80];
         fmu_log(instance, FMU_ERROR, "logStatusError", "wrong GUID/instantiation token '%s', expected '%s'",
-                fmu_printable(shown, sizeof shown, token, 0), FMU_INSTANTIATION_TOKEN);
+                rt_printable(shown, sizeof shown, token, 0), FMU_INSTANTIATION_TOKEN);
         free_fn(instance);
         return NULL;
     }
@@ -127,12 +78,10 @@ static int hex_value(char c) {
     return -1;
 }
 
-static int lower(char c) { return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c; }
-
 /* 1 if text starts with prefix, ignoring ASCII case. */
 static int starts_with_nocase(const char *text, const char *prefix) {
     for (; *prefix != '\0'; text++, prefix++) {
-        if (lower(*text) != lower(*prefix)) return 0;
+        if (rt_lower(*text) != rt_lower(*prefix)) return 0;
     }
     return 1;
 }
@@ -213,7 +162,7 @@ FmuStatus fmu_resource_file(FmuInstance *instance, const char *file, char *path,
                 file, why,
                 instance->resource_kind == RESOURCE_TOO_LONG
                     ? "(too long)"
-                    : fmu_printable(shown, sizeof shown, instance->resource_location, 1));
+                    : rt_printable(shown, sizeof shown, instance->resource_location, 1));
         path[0] = '\0';
         return FMU_ERROR;
     }

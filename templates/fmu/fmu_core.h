@@ -21,6 +21,7 @@
 #include <stddef.h>
 
 #include "config.h"
+#include "rt_text.h"
 
 typedef enum { FMU_OK = 0, FMU_WARNING = 1, FMU_DISCARD = 2, FMU_ERROR = 3, FMU_FATAL = 4 } FmuStatus;
 
@@ -39,7 +40,7 @@ typedef enum {
 /* Longest resource location / resource file path (bytes, with the final NUL). */
 #define FMU_PATH_MAX 4096
 
-/* A buffer for fmu_printable of a path in a log message (bytes, with the final NUL): its last 200 or so
+/* A buffer for rt_printable of a path in a log message (bytes, with the final NUL): its last 200 or so
  * characters, so that a message with a path still fits fmu_log's buffer (512 bytes). */
 #define FMU_PRINTABLE_PATH 208
 
@@ -104,11 +105,6 @@ FmuStatus fmu_resource_file(FmuInstance *instance, const char *file, char *path,
 void fmu_free(FmuInstance *instance);
 /* Format a message (at most 511 bytes: put the reason before any path) and hand it to the host logger. */
 void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category, const char *format, ...);
-/* text (a path, an excerpt of a file; NULL: "(null)") made fit for a one-line log message, into out[size]
- * (size >= 4): printable ASCII as is, every other byte (control characters such as LF or ESC, DEL, bytes >= 0x80)
- * as \xNN.  If that is longer than size - 1 bytes, the end is kept with "..." before it (keep_tail, for a path)
- * or the start with "..." after it.  Returns out. */
-const char *fmu_printable(char *out, size_t size, const char *text, int keep_tail);
 int fmu_allowed(FmuInstance *instance, const char *function, int states);
 FmuStatus fmu_setup(FmuInstance *instance, double start_time);
 FmuStatus fmu_enter_initialization(FmuInstance *instance);
