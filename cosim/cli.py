@@ -102,10 +102,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         csv = write_csv(result, out / f"{system.name}.csv")
         write_npz(result, out / f"{system.name}.npz")
         per_step = 1e6 * result.wall_time / max(result.fmu_steps, 1)
+        loops = (
+            f", {result.loop_evaluations / (result.macro_steps + 1):.1f} loop evaluations per step"
+            if result.loop_evaluations
+            else ""
+        )
         print(
             f"{system.name}: {result.macro_steps} macro steps of {system.step:g} s, {len(system.components)} FMUs, "
             f"{result.wall_time:.2f} s wall ({system.stop_time / max(result.wall_time, 1e-9):.1f}x real time, "
-            f"{per_step:.1f} us per FMU step) -> {csv}"
+            f"{per_step:.1f} us per FMU step{loops}) -> {csv}"
         )
         return 0
     except SystemError_ as exc:

@@ -238,6 +238,7 @@ class Result:
     macro_steps: int
     fmu_steps: int
     step_time: float = 0.0  # time spent inside doStep calls (measured with profile=True)
+    loop_evaluations: int = 0  # evaluations of algebraic loops (set inputs, get outputs) over the run
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.values[:, self.names.index(name)]
@@ -612,7 +613,9 @@ def run(
             log = "; ".join(insts[who].log[-5:]) if who in insts else ""
             raise CosimError(f"{who}: {exc} at t = {k * h:g}" + (f" (log: {log})" if log else "")) from None
         wall = clock() - start
-        return Result(times, list(wanted), units, rows[:, columns], wall, steps, fmu_steps, cell["step_time"])
+        evaluations = sum(solver.evaluations for solver in solvers)
+        values = rows[:, columns]
+        return Result(times, list(wanted), units, values, wall, steps, fmu_steps, cell["step_time"], evaluations)
     finally:
         for inst in insts.values():
             try:

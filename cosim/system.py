@@ -1,26 +1,7 @@
-"""A co-simulation system: components (FMUs), parameters, connections, step.
+"""A co-simulation system: components (FMUs), parameters, connections, step — and its compact YAML form.
 
-The compact YAML form (``cosim run system.yaml``)::
-
-    name: slotine_li_planar2
-    description: >-          # optional free text (the claim of a scenario), shown by ``cosim report``
-      Slotine-Li adaptive control of the two-link arm.
-    step: 0.001              # macro step (s)
-    stop_time: 5.0
-    algorithm: gauss-seidel  # or jacobi
-    loop_iterations: 0       # > 0: solve algebraic loops (at most this many iterations per communication point)
-    loop_solver: newton      # or fixed-point;  loop_tolerance: 1e-10 (max |g(u) - u| of the loop inputs)
-    components:
-      plant:      {fmu: ../../generated/planar2/fmi2/planar2_plant.fmu, parameters: {"q0[1]": 0.2}}
-      controller: {fmu: ../../generated/planar2/fmi2/planar2_slotine_li.fmu, every: 1}
-    connections:
-      - [plant.q[1], controller.q[1]]        # from output, to input
-      - [controller.tau[1], plant.tau[1]]
-
-Paths are relative to the system file.  ``every: k`` steps a component every
-k macro steps (multi-rate).  ``record: [comp.var, …]`` adds outputs to the
-results besides the connected ones.  Without ``description:``, ``cosim report``
-shows the comment block at the top of the file instead.
+``parse_system`` validates a document (the same for YAML and SSP, :mod:`cosim.ssp`); errors name the
+file, the field and the expectation.  The format: docs/systems.md.
 """
 
 from __future__ import annotations

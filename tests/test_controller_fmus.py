@@ -267,3 +267,28 @@ def test_sigma_modification_with_payload_jump_follows_eq20_trend(built, tmp_path
         peak.append(float(np.abs(res["theta_hat"]).max()))
     assert all(np.isfinite(mse)) and max(peak) < 2 * 30.0  # bounded: ‖θ̂‖ stays below 2M
     assert mse[1] < 0.8 * mse[0] and mse[2] < 0.5 * mse[1], mse
+
+
+@pytest.mark.parametrize("law", ["pd", "pd_gravity", "inverse_dynamics"])
+def test_monitored_s_and_V_of_the_non_adaptive_laws_use_their_Lambda(built, law):
+    """Λ of the PD and inverse-dynamics FMUs is monitoring only: s = ė + Λe (Eq. 7), V = ½ sᵀ D(q) s (Eq. 15),
+    with D from the numeric model; the torque does not change with Λ."""
+    num = modelgen.numeric(modelgen.derive(modelgen.load_robot(EXAMPLES / "planar2.yaml")))
+    q, qd, q_d, qd_d, qdd_d = [0.3, -0.2], [0.5, 0.1], [0.1, 0.2], [-0.3, 0.4], [0.2, -0.1]
+    inputs = {}
+    for i in range(2):
+        inputs.update({f"q[{i + 1}]": q[i], f"qd[{i + 1}]": qd[i], f"q_d[{i + 1}]": q_d[i], f"qd_d[{i + 1}]": qd_d[i]})
+        inputs[f"qdd_d[{i + 1}]"] = qdd_d[i]
+    taus = []
+    for Lambda in (5.0, [2.0, 7.5]):
+        lam = np.broadcast_to(np.asarray(Lambda, dtype=float), (2,))
+        ctl = FmuDriver(built[law, "eq27", 2], {f"Lambda[{i + 1}]": lam[i] for i in range(2)})
+        ctl.set(inputs)
+        s = ctl.get(["s[1]", "s[2]"])
+        V = ctl.get(["V"])[0]
+        taus.append(ctl.get(["tau[1]", "tau[2]"]))
+        ctl.close()
+        s_expected = np.subtract(qd, qd_d) + lam * np.subtract(q, q_d)
+        np.testing.assert_allclose(s, s_expected, rtol=1e-14, atol=1e-15)
+        np.testing.assert_allclose(V, 0.5 * s_expected @ num.D(q) @ s_expected, rtol=1e-12)
+    np.testing.assert_array_equal(taus[0], taus[1])

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import sys
 import zipfile
 
+import numpy as np
 import pytest
 from conftest import EXAMPLES
 
@@ -46,3 +48,42 @@ def test_sources_compile_standalone(fmu_files, compiler, tmp_path):
         cmd = [compiler, *CFLAGS, "-shared", "-I.", *c_files, "-o", "x.so", "-lm"]
         proc = subprocess.run(cmd, cwd=src, capture_output=True, text=True)
         assert proc.returncode == 0, f"{fmu.name}: {proc.stderr}"
+
+
+def test_fmpy_compile_rebuilds_fmi2_and_fmi3_from_sources_alone(tmp_path):
+    """`fmpy compile` (CMake, the <SourceFiles> of FMI 2 and the buildDescription.xml of FMI 3) rebuilds an
+    FMU whose binaries were removed, warning-free; the rebuilt FMU simulates like the original."""
+    if shutil.which("cmake") is None or not COMPILERS:
+        pytest.skip("needs cmake and a C compiler")
+    import fmpy
+
+    from modelgen.fmu.operator import human_operator_component
+
+    robot = modelgen.load_robot(EXAMPLES / "planar2.yaml")
+    cases = [
+        (plant_component(RobotModels.derive(robot)), 2, {"tau[1]": 1.0}, ["q[1]", "qd[2]"]),
+        (human_operator_component("csv"), 3, {"x_m": 0.01}, ["F_h", "F_h_star"]),
+    ]
+    for component, version, inputs, outputs in cases:
+        original = build_fmu(component, version, tmp_path / f"{component.model_identifier}{version}.fmu")
+        stripped = tmp_path / f"stripped{version}.fmu"
+        with zipfile.ZipFile(original) as zin, zipfile.ZipFile(stripped, "w", zipfile.ZIP_DEFLATED) as zout:
+            for item in zin.infolist():
+                if not item.filename.startswith("binaries/"):
+                    zout.writestr(item, zin.read(item.filename))
+        proc = subprocess.run(
+            [sys.executable, "-m", "fmpy.cli", "compile", "--warning-as-error", str(stripped)],
+            capture_output=True,
+            text=True,
+        )
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+        assert any(n.startswith("binaries/") for n in zipfile.ZipFile(stripped).namelist())
+        runs = []
+        for fmu in (original, stripped):
+            signals = np.array(
+                [(0.0, *inputs.values()), (1.0, *inputs.values())],
+                dtype=[("time", float)] + [(k, float) for k in inputs],
+            )
+            result = fmpy.simulate_fmu(str(fmu), stop_time=0.5, output_interval=0.01, input=signals, output=outputs)
+            runs.append(np.column_stack([result[name] for name in outputs]))
+        np.testing.assert_allclose(runs[1], runs[0], rtol=1e-12, atol=1e-15)

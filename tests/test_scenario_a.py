@@ -61,6 +61,8 @@ def test_asymptotic_weak_transparency(system_file):
     dv = np.abs(r["slave.v_s"] - r["master.v_m"])
     V = r["controller.V"]
     assert dF.max() < 1e-9  # measured 3.2e-11: the loop tolerance (1e-10) sets it
+    # the slave-environment loop is linear: one Newton update a step, plus its check (measured 3.2 evaluations)
+    assert 2.0 <= r.loop_evaluations / (r.macro_steps + 1) < 4.0
     vmax = np.abs(r["master.v_m"]).max()
     # measured: max |v_s − v_m| 2.6e-3 on [0, 0.5) s, 2.2e-4 on [8, 10] s (1.2 % of max |v_m|)
     assert dv[t >= 8.0].max() < 0.15 * dv[t < 0.5].max()

@@ -1,26 +1,10 @@
-"""Euler–Lagrange derivation of D, C, φ and the regressor Y (Eqs. 1–12).
+"""Euler–Lagrange derivation of D, C, φ and the regressor Y (Eqs. 1–12, 50).
 
-The kinetic energy of link i with body twist (v, ω) = Σ_j (v_ij, ω_ij) q̇_j is
-
-    K_i = ½ m v·v + (m c)·(v × ω) + ½ ωᵀ I_o ω,
-
-linear in the ten standard inertial parameters of the link about its frame
-origin, θ_i = (m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz)
-(Pinocchio's order).  Hence K = ½ q̇ᵀ D q̇ with D = Σ_l θ_l D_l(q), and the
-potential P = −Σ_i (m_i h_i + g_i·(m c)_i) is linear in θ as well.  With
-the Christoffel form of C (ERRATA, after Eq. 3),
-
-    c_kj = Σ_i ½ (∂d_kj/∂q_i + ∂d_ki/∂q_j − ∂d_ij/∂q_k) q̇_i,
-
-the Slotine–Li regressor follows column by column:
-Y_l = D_l v̇ + C_l(q, q̇) v + φ_l, so that D v̇ + C v + φ = Y θ exactly (Eq. 8
-with v ≠ q̇).  The ∂D_l/∂q_k come from the product rule on recorded Jacobian
-entries (:mod:`modelgen.dual`), never from differentiating expanded
-expressions, which is what makes the derivation scale.
-
-Time-varying parameters p(t) make θ = θ(p(t)); then ∂D/∂t = Σ_l θ̇_l D_l
-(Eq. 12 for the two-link arm) and the model is Eq. (3)/(8).  DC-motor
-actuators add J = diag(J_m/r²) and B̄ = diag((B_m + K_b K_m/R)/r²) (Eq. 50).
+The kinetic and potential energies are linear in the ten standard parameters of every link, so
+D = Σ_l θ_l D_l(q), C from the Christoffel symbols of the D_l (ERRATA, after Eq. 3), and the
+Slotine–Li regressor column by column, Y_l = D_l v̇ + C_l(q, q̇) v + φ_l, with D v̇ + C v + φ = Y θ
+exactly (Eq. 8, v ≠ q̇).  The ∂D_l/∂q_k come from the product rule on recorded Jacobian entries
+(:mod:`.dual`), never from differentiating expanded expressions.  Details: docs/derivation.md.
 """
 
 from __future__ import annotations
@@ -134,11 +118,6 @@ class SymbolicModel:
     def name(self) -> str:
         """Robot name."""
         return self.robot.name
-
-    @property
-    def is_lumped(self) -> bool:
-        """True when θ collects the named parameters into monomials (Eq. 10 style)."""
-        return self.lumped_theta is not None
 
     # -- physical substitution ---------------------------------------------------
     @cached_property

@@ -172,10 +172,6 @@ class NumericModel:
         M[np.diag_indices(self.n)] += self._J
         return M, np.array(h).reshape(-1) + self._B * qd
 
-    def bias(self, q: ArrayLike, qd: ArrayLike, t: float = 0.0) -> np.ndarray:
-        """h = (∂D/∂t + C + B̄) q̇ + φ, all but the acceleration term of Eq. (3)/(50)."""
-        return self.mass_and_bias(q, qd, t)[1]
-
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, t: float = 0.0) -> np.ndarray:
         """q̈ solving [D + J] q̈ = u − h (Cholesky; no matrix inverse)."""
         M, h = self.mass_and_bias(q, qd, t)

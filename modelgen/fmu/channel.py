@@ -1,68 +1,9 @@
-"""The communication-channel FMU of the teleoperator: ``channel_delay`` and ``channel_wave``
-(paper: "Teleoperation with Communication Time Delay"; Anderson–Spong scattering,
-Niemeyer–Slotine wave variables).
+"""The communication-channel FMUs of the teleoperator: ``channel_delay[_strict]`` and ``channel_wave[_strict]``.
 
-A bidirectional channel with ``signals`` values per direction.  Forward is master → slave,
-backward is slave → master.
-
-``wave=False`` (``channel_delay``)
-    inputs ``fwd_in[i]`` (master side, e.g. v_m) and ``bwd_in[i]`` (slave side, e.g. F_e);
-    outputs ``fwd_out[i]`` (at the slave) and ``bwd_out[i]`` (at the master): the inputs,
-    delayed.
-``wave=True`` (``channel_wave``)
-    the passivity-preserving scattering transform with wave impedance ``b``: master side
-    input ``v_m[i]`` (velocity), output ``F_md[i]`` (force of the channel on the master);
-    slave side input ``F_s[i]`` (force of the slave controller/sensor), output ``v_sd[i]``
-    (velocity command).  Per signal, with r = √(2b)::
-
-        forward wave   u = (b v + F)/r:  sent u_m = (b v_m + F_md)/r, received u_s
-        backward wave  w = (b v − F)/r:  sent w_s = (b v_sd − F_s)/r, received w_m
-        master side (knows v_m, w_m):    F_md = b v_m − r w_m,      u_m = r v_m − w_m
-        slave side  (knows F_s, u_s):    v_sd = (r u_s − F_s)/b,    w_s = u_s − (2/r) F_s
-        u_s(t) = u_m(t − T),  w_m(t) = w_s(t − T)
-
-    (w is Niemeyer–Slotine's backward wave v, renamed since v_m is the master velocity.)
-    Signs: F_md is positive when it opposes positive v_m, so v_m·F_md is the power into the
-    channel at the master; F_s is positive when it opposes positive v_sd, so v_sd·F_s is the
-    power out of the channel at the slave.  Then v_m F_md − v_sd F_s = ½(u_m² − w_m² − u_s² + w_s²)
-    and the energy put into the channel equals the wave energy in transit,
-    ½∫_{t−T}^{t}(u_m² + w_s²) ≥ 0: passive for every constant T.  With zero delay the two
-    sides are solved together: u_m = (r v_m + (2/r) F_s)/2, giving F_md = F_s, v_sd = v_m.
-    The received waves ``u_s[i]`` (at the slave) and ``w_m[i]`` (at the master) are outputs, so that
-    a controller beside the channel can solve the decoder algebra with its own law (no algebraic loop
-    through F_s → v_sd); the sent waves ``u_m[i]``, ``w_s[i]`` are locals.  With feedthrough the
-    received waves are declared to depend on both inputs (zero delay), without it on none.
-
-Delay model (both directions, both kinds; there is no mode switch: every effect is off at
-its default of zero, so "constant", "time-varying", "jitter" and "loss" are parameter
-settings of one model):
-
-* a sample is taken at every communication point s_k (the inputs held over the step);
-* T(t) = ``delay`` + ``delay_amplitude``·sin(2π ``delay_frequency`` t), t the receiver's time;
-* per sample, drawn from a seeded xorshift64* stream (``seed``; one stream per direction):
-  lost with probability ``loss``, otherwise an extra delay J_k uniform in [0, ``jitter``];
-* sample k has arrived at t when s_k + J_k ≤ t − T(t) (to 1e-9·(1 + |t|) s); the output is the
-  arrived sample with the newest time stamp (zero-order hold, hold-last on loss; a sample that
-  arrives after a newer one is discarded, so the shown time stamp never decreases), and
-  ``initial_value`` before the first one arrives (in wave mode: the received wave).
-
-Hold-last on loss and time-varying delays are *not* passive in wave mode (known results for
-wave variables); passivity holds for constant delay without loss.
-
-The delay line is a ring buffer of ``capacity`` samples per direction inside ModelData
-(fixed at generation, no allocation while stepping).  When initialization ends,
-ceil((delay + |delay_amplitude| + jitter)/``min_step``) + 2 ≤ capacity is checked (a logged
-error otherwise); ``min_step`` is the shortest communication step the importer will use
-(shorter steps work while the buffer has room; a full buffer is a logged error).
-
-Direct feedthrough.  The delay is a parameter, but the ModelStructure is fixed at generation,
-hence two variants: ``delay_min_positive=False`` (identifiers ``channel_delay`` /
-``channel_wave``) allows delay 0 and declares fwd_out[i] ← fwd_in[i], bwd_out[i] ← bwd_in[i]
-(wave: F_md[i], v_sd[i] ← v_m[i], F_s[i]); ``delay_min_positive=True`` (``*_strict``) declares
-no dependency through the delay line (wave: only the local algebra F_md[i] ← v_m[i],
-v_sd[i] ← F_s[i]) and insists on delay − |delay_amplitude| ≥ ``min_step`` at initialization
-and ≥ the communication step at every step (logged error otherwise), so it breaks algebraic
-loops in a co-simulation.
+A bidirectional channel with ``signals`` values per direction through a ring buffer of ``capacity``
+samples: constant or time-varying delay, seeded jitter and packet loss (hold-last), optionally the
+Niemeyer–Slotine wave-variable transform; the ``_strict`` variants declare no feedthrough through the
+delay line and so break algebraic loops.  The model, its passivity and its variants: docs/channel.md.
 """
 
 from __future__ import annotations

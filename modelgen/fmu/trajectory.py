@@ -1,33 +1,8 @@
-"""The trajectory-generator FMU ``<name>_<kind>`` (paper: "Path Interpolation";
-Spong and Vidyasagar, ch. 5).
+"""The trajectory-generator FMU ``<name>_<kind>`` (paper: "Path Interpolation"; Spong and Vidyasagar, ch. 5).
 
-No inputs; outputs ``q_d[i]``, ``qd_d[i]``, ``qdd_d[i]`` (rad, rad/s, rad/s2)
-for joints i = 1..n, evaluated exactly at every communication point (they are
-functions of time and the parameters only).  The kind is fixed at generation:
-
-``cubic``
-    point to point from ``q0[i]`` at ``t_start`` to ``q1[i]`` at ``t_start + T``,
-    at rest at both ends.
-``quintic``
-    the same with boundary velocities ``v0[i]``, ``v1[i]`` and accelerations
-    ``a0[i]``, ``a1[i]``.
-``lspb``
-    linear segment with parabolic blends, cruise speed ``|V[i]|`` (the direction
-    is that of q1 − q0); joints that move need |q1 − q0|/T < |V| ≤ 2|q1 − q0|/T,
-    checked when initialization ends.
-``via``
-    linear segments with parabolic blends of duration ``blend`` through K points
-    ``q_via_k[i]`` at times ``t_via[k]`` (k = 1..K, K fixed at generation), at
-    rest at the first and the last point (the construction of
-    :func:`modelgen.trajectories.via_points`).
-``sine``
-    q_d = ``offset[i]`` + ``amplitude[i]`` sin(``omega[i]`` t + ``phase[i]``).
-
-Point-to-point kinds and ``via`` hold their end points (zero velocity and
-acceleration) outside the motion interval.  Every parameter is settable
-(causality parameter, variability fixed).  At a breakpoint of a piecewise
-profile the value of the blend (parabolic) piece is returned, as in
-:mod:`modelgen.trajectories`.
+No inputs; outputs ``q_d[i]``, ``qd_d[i]``, ``qdd_d[i]`` of n joints, exact at every communication point:
+``cubic``, ``quintic``, ``lspb`` (point to point), ``via`` (linear segments with parabolic blends) and
+``sine``, each with every parameter settable.  The kinds and their checks: docs/trajectories.md.
 """
 
 from __future__ import annotations

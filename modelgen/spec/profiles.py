@@ -66,15 +66,6 @@ class TimeProfile:
             return self.offset - a, self.offset + a
         return min(self.values), max(self.values)
 
-    def max_rate(self) -> float:
-        """sup |ṗ(t)| (the ρ_i of the bound after Eq. 12)."""
-        if self.kind == "sine":
-            return abs(self.amplitude * self.omega)
-        if self.kind == "steps":
-            return 0.0
-        ts, vs = self.times, self.values
-        return max(abs((vs[k + 1] - vs[k]) / (ts[k + 1] - ts[k])) for k in range(len(ts) - 1))
-
     def as_dict(self) -> dict[str, object]:
         """Plain mapping, for manifests and JSON output."""
         if self.kind == "sine":

@@ -105,12 +105,6 @@ class Actuator:
         """B̄_k = (B_m + K_b K_m / R) / r² (Eq. 50, joint side of Eq. 45)."""
         return (self.Bm + self.Kb * self.Km / self.R) / self.r**2
 
-    @property
-    def voltage_gain(self) -> sp.Expr:
-        """u_k / V_ak = K_m / (r R) (Eq. 50)."""
-        return self.Km / (self.r * self.R)
-
-
 @dataclass(frozen=True)
 class Joint:
     """One joint and the link it moves (see the module docstring)."""

@@ -48,11 +48,6 @@ def dh_standard(a: sp.Expr, alpha: sp.Expr, d: sp.Expr, theta: sp.Expr) -> sp.Ma
     return rot_z(theta) * translation(0, 0, d) * translation(a, 0, 0) * rot_x(alpha)
 
 
-def is_identity(T: sp.Matrix) -> bool:
-    """True if ``T`` is exactly the 4×4 identity."""
-    return T == sp.eye(4)
-
-
 def rotation(T: sp.Matrix) -> sp.Matrix:
     """Upper-left 3×3 block."""
     return T[:3, :3]

@@ -1,34 +1,10 @@
 """Import a URDF serial chain as a :class:`~modelgen.spec.RobotSpec`.
 
-The file is not trusted: its size is capped, any ``<!DOCTYPE``/``<!ENTITY``
-is refused before parsing (no entity-expansion attacks), the XML is parsed by
-:mod:`xml.etree.ElementTree`, and every number is parsed strictly as a finite
-decimal (never evaluated) and turned into an exact SymPy number.
-
-Mapping to the spec convention ``T_{i-1,i} = pre_i · Motion(axis_i, q_i) ·
-post_i``:
-
-* each moving joint (``revolute``, ``continuous`` → revolute, ``prismatic``)
-  becomes one :class:`~modelgen.spec.Joint` with
-  ``pre = (fixed joints since the previous moving link) · origin(xyz, rpy)``,
-  ``axis`` = normalised ``<axis xyz>`` (default ``1 0 0``), ``post = I``;
-  link frame i is the URDF child link frame of the joint;
-* links and fixed joints before the first moving joint are the fixed base:
-  their transforms go into the first joint's ``pre``, their inertia is
-  ignored;
-* links hung on a moving link by fixed joints (also chains of them and at the
-  tip) are rigidly part of it: their mass, centre of mass and inertia are
-  merged into the moving link (parallel-axis theorem);
-* ``<inertial><origin xyz rpy>`` is applied: the inertia tensor is rotated
-  into the link axes (I_link = R I Rᵀ) and the centre of mass shifted.
-
-Numbers are the exact rationals of the decimals in the file (``0.4318`` →
-2159/5000).  Roll/pitch/yaw angles that equal a multiple of π/2 to within
-1e-14 rad (the URDF spelling of π/2 is ``1.5707963267948966``) become that
-exact multiple of π, so quarter turns give exact zeros and ones; the sines
-and cosines of all other angles are 30-digit Floats (exact ``cos(1/10)`` or
-even ``sqrt(2)/2`` terms blow up once fixed joints are composed and inertia
-tensors rotated).
+The file is not trusted: its size is capped, ``<!DOCTYPE``/``<!ENTITY`` are refused before parsing,
+and every number is parsed strictly as a finite decimal and made an exact SymPy number.  Moving joints
+become :class:`~modelgen.spec.Joint` (``pre`` = the fixed joints before them · origin), fixed links are
+merged into their parent; the mapping, the rounding of quarter turns and the inertial origins are in
+docs/urdf.md.
 """
 
 from __future__ import annotations

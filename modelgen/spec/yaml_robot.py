@@ -13,7 +13,6 @@ from __future__ import annotations
 import itertools
 import math
 import re
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -366,8 +365,3 @@ class _Builder:
 def _render(value: object) -> str:
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
-
-
-def symbols_of(robot: RobotSpec) -> Mapping[str, sp.Symbol]:
-    """Parameter name → symbol."""
-    return {name: p.symbol for name, p in robot.parameters.items()}
