@@ -16,11 +16,12 @@ from pathlib import Path
 from .derivation import SymbolicModel
 from .emit.model_functions import dynamics_files, model_functions
 from .evaluation.numeric import numeric
+from .fmu.build import BuildError, c_compiler
 from .package import environment
 
 
-def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str = "gcc") -> dict[str, float]:
-    """Median ns per call of D, C, φ, Y, forward and inverse dynamics."""
+def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str | None = None) -> dict[str, float]:
+    """Median ns per call of D, C, φ, Y, forward and inverse dynamics (``compiler``: default ``CC``, else gcc)."""
     prefix = "bench"
     files = dynamics_files(prefix, model_functions(model, prefix=prefix))
     num = numeric(model)
@@ -42,7 +43,7 @@ def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str = "gcc"
         (d / "main.c").write_text(harness)
         exe = d / "bench"
         cmd = [
-            compiler,
+            *c_compiler(compiler),
             "-std=c99",
             *cflags.split(),
             "-D_POSIX_C_SOURCE=199309L",
@@ -52,7 +53,12 @@ def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str = "gcc"
             str(exe),
             "-lm",
         ]
-        subprocess.run(cmd, cwd=d, check=True, capture_output=True, text=True)
+        try:
+            proc = subprocess.run(cmd, cwd=d, capture_output=True, text=True)
+        except FileNotFoundError:
+            raise BuildError(f"C compiler {cmd[0]!r} not found (set CC to the compiler to use)") from None
+        if proc.returncode != 0:
+            raise BuildError(f"{cmd[0]} failed on the benchmark of {model.robot.name}:\n{proc.stderr.strip()}")
         out = subprocess.run([str(exe)], capture_output=True, text=True, check=False).stdout
     result = {}
     for line in out.splitlines():

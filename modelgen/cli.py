@@ -123,11 +123,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             return 0
         if args.command == "generate":
-            try:
-                generate(args.robot, args.out, args.fmi, progress=None if args.quiet else print)
-            except BuildError as exc:
-                print(f"modelgen: error: {exc}", file=sys.stderr)
-                return 1
+            generate(args.robot, args.out, args.fmi, progress=None if args.quiet else print)
             return 0
         robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
         model = derive(robot)
@@ -165,7 +161,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print(f"modelgen: error: {exc}", file=sys.stderr)
         return 2
-    except ModelCheckError as exc:
+    except (ModelCheckError, BuildError) as exc:  # a failed check or compiler: not the input's fault
         print(f"modelgen: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

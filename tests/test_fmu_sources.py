@@ -87,3 +87,19 @@ def test_fmpy_compile_rebuilds_fmi2_and_fmi3_from_sources_alone(tmp_path):
             result = fmpy.simulate_fmu(str(fmu), stop_time=0.5, output_interval=0.01, input=signals, output=outputs)
             runs.append(np.column_stack([result[name] for name in outputs]))
         np.testing.assert_allclose(runs[1], runs[0], rtol=1e-12, atol=1e-15)
+
+
+def test_the_compiler_comes_from_CC(tmp_path, monkeypatch):
+    """FMUs are compiled by $CC (default gcc); a missing compiler is one clear BuildError."""
+    from modelgen.fmu.bodies import master_component
+    from modelgen.fmu.build import BuildError
+
+    for compiler in COMPILERS:
+        monkeypatch.setenv("CC", compiler)
+        fmu = build_fmu(master_component(), 2, tmp_path / compiler / "m.fmu")
+        binary = zipfile.ZipFile(fmu).read("binaries/linux64/teleop_master.so")
+        assert (b"clang version" in binary) == (compiler == "clang"), compiler
+    monkeypatch.setenv("CC", "no-such-cc")
+    with pytest.raises(BuildError, match="C compiler 'no-such-cc' not found"):
+        build_fmu(master_component(), 2, tmp_path / "none.fmu")
+    assert not (tmp_path / "none.fmu").exists()

@@ -15,6 +15,7 @@ import hashlib
 import importlib.resources
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -150,6 +151,15 @@ _OBJECTS: dict[str, bytes] = {}  # compiled object files by content hash, for th
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.MULTILINE)
 
 
+def c_compiler(compiler: str | None = None) -> list[str]:
+    """The C compiler command: ``compiler``, else the ``CC`` environment variable, else ``gcc``
+    (``CC`` may carry arguments, e.g. ``"ccache clang"``)."""
+    command = shlex.split(compiler or os.environ.get("CC") or "gcc")
+    if not command:
+        raise BuildError("the C compiler command (CC) is empty")
+    return command
+
+
 def _object_key(name: str, sources: dict[str, str], compiler: str) -> str:
     """Hash of a .c file, the local headers it includes (transitively) and the flags."""
     digest = hashlib.sha256(" ".join([compiler, *CFLAGS]).encode())
@@ -165,16 +175,19 @@ def _object_key(name: str, sources: dict[str, str], compiler: str) -> str:
     return digest.hexdigest()
 
 
-def compile_sources(files: dict[str, str], model_identifier: str, compiler: str = "gcc") -> bytes:
+def compile_sources(files: dict[str, str], model_identifier: str, compiler: str | None = None) -> bytes:
     """Compile the ``sources/`` of an FMU into a shared library; return its bytes.
 
     Each .c file is compiled separately; object files whose source and headers
     are unchanged are reused within the process (the robot's model functions
     are shared by all its FMUs), then everything is linked.
     """
-    cc = shutil.which(compiler)
-    if cc is None:
-        raise BuildError(f"C compiler {compiler!r} not found")
+    command = c_compiler(compiler)
+    found = shutil.which(command[0])
+    if found is None:
+        raise BuildError(f"C compiler {command[0]!r} not found (set CC to the compiler to use)")
+    cc = [found, *command[1:]]
+    compiler = " ".join(command)
     sources = {name.split("/", 1)[1]: text for name, text in files.items() if name.startswith("sources/")}
     with tempfile.TemporaryDirectory(prefix="modelgen-build-") as tmp:
         src = Path(tmp) / "sources"
@@ -186,7 +199,7 @@ def compile_sources(files: dict[str, str], model_identifier: str, compiler: str 
             key = _object_key(name, sources, compiler)
             obj = src / (name[:-2] + ".o")
             if key not in _OBJECTS:
-                cmd = [cc, *CFLAGS, "-c", f"-ffile-prefix-map={tmp}=.", "-I.", name, "-o", obj.name]
+                cmd = [*cc, *CFLAGS, "-c", f"-ffile-prefix-map={tmp}=.", "-I.", name, "-o", obj.name]
                 proc = subprocess.run(cmd, cwd=src, capture_output=True, text=True)
                 if proc.returncode != 0:
                     raise BuildError(f"{compiler} failed on {model_identifier}/{name}:\n{proc.stderr.strip()}")
@@ -195,7 +208,7 @@ def compile_sources(files: dict[str, str], model_identifier: str, compiler: str 
                 obj.write_bytes(_OBJECTS[key])
             objects.append(obj.name)
         out = f"{model_identifier}.so"
-        cmd = [cc, "-shared", "-fPIC", *objects, "-o", out, "-lm"]
+        cmd = [*cc, "-shared", "-fPIC", *objects, "-o", out, "-lm"]
         proc = subprocess.run(cmd, cwd=src, capture_output=True, text=True)
         if proc.returncode != 0:
             raise BuildError(f"{compiler} could not link {model_identifier}:\n{proc.stderr.strip()}")
@@ -221,7 +234,7 @@ def write_zip(entries: dict[str, bytes], path: Path) -> None:
         raise
 
 
-def build_fmu(component: Component, fmi_version: int, path: Path, compiler: str = "gcc") -> Path:
+def build_fmu(component: Component, fmi_version: int, path: Path, compiler: str | None = None) -> Path:
     """Render, compile and pack ``component`` as an FMI ``fmi_version`` FMU at ``path``."""
     if fmi_version not in (2, 3):
         raise ValueError("fmi_version must be 2 or 3")
