@@ -8,38 +8,7 @@ use) and the report over the shipped scenarios (:mod:`.report`).  The linear ana
 re-exported here: ``from cosim.analysis import hybrid_matrix``.
 """
 
-from .linear import (
-    check_force_design,
-    delay_margin,
-    delayed_characteristic_roots,
-    delayed_closed_loop_poles,
-    direct_force_reflection_loop,
-    force_design,
-    hybrid_matrix,
-    impedance,
-    is_transparent,
-    lawrence_transparent,
-    pd_joint_loop,
-    routh_array,
-    transmitted_impedance,
-    transmitted_impedance_response,
-    wave_variable_loop,
-)
+from . import linear
+from .linear import *  # noqa: F403  (the python-control analyses; their list is linear.__all__)
 
-__all__ = [
-    "check_force_design",
-    "delay_margin",
-    "delayed_characteristic_roots",
-    "delayed_closed_loop_poles",
-    "direct_force_reflection_loop",
-    "force_design",
-    "hybrid_matrix",
-    "impedance",
-    "is_transparent",
-    "lawrence_transparent",
-    "pd_joint_loop",
-    "routh_array",
-    "transmitted_impedance",
-    "transmitted_impedance_response",
-    "wave_variable_loop",
-]
+__all__ = list(linear.__all__)
