@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES
+from conftest import EXAMPLES, ROOT
 
 import modelgen
 from modelgen.emit.model_functions import dynamics_files, model_functions
@@ -137,14 +137,19 @@ def test_c_expression_printer_precedence(tmp_path):
         sp.sin(x) ** 2 / sp.sqrt(z),
     ]
     values = {x: 1.3, y: -0.7, z: 2.1}
-    body = "\n".join(f'    printf("%.17g\\n", {c_expr(e, {})});' for e in exprs)
+    body = "\n".join(f'    printf("%.17g\\n", (double)({c_expr(e, {})}));' for e in exprs)
     src = tmp_path / "p.c"
     src.write_text(
-        f"#include <math.h>\n#include <stdio.h>\nint main(void) {{\n    const double x = 1.3, y = -0.7, "
-        f"z = 2.1;\n{body}\n    return 0;\n}}\n"
+        f'#include <stdio.h>\n#include "rt_real.h"\nint main(void) {{\n    const rt_real x = RT(1.3), y = RT(-0.7), '
+        f"z = RT(2.1);\n{body}\n    return 0;\n}}\n"
     )
     exe = tmp_path / "p"
-    subprocess.run(["gcc", *WARNINGS[:5], str(src), "-o", str(exe), "-lm"], check=True, capture_output=True)
+    runtime = f"-I{ROOT / 'templates' / 'runtime'}"
+    subprocess.run(["gcc", *WARNINGS[:5], runtime, str(src), "-o", str(exe), "-lm"], check=True, capture_output=True)
+    # the same text in single precision: every literal is a float one (nothing promoted to double)
+    single = ["gcc", *WARNINGS[:5], "-Wdouble-promotion", "-Wfloat-conversion", "-DRT_SINGLE", runtime]
+    proc = subprocess.run([*single, str(src), "-o", str(exe) + "_f", "-lm"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
     got = [float(line) for line in subprocess.run([str(exe)], capture_output=True, text=True).stdout.split()]
     expected = [float(e.xreplace(values)) for e in exprs]
     np.testing.assert_allclose(got, expected, rtol=1e-14)

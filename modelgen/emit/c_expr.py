@@ -1,5 +1,8 @@
 """C99 text of a SymPy expression: the small, fast printer of everything the code generator emits.
 
+Numbers are printed as ``RT(x)`` literals of the cores' floating-point type (``rt_real``, see
+``templates/runtime/rt_real.h``), so the same text compiles in double and in single precision.
+
 Sums, products, integer and half powers, sin/cos/tan/exp/abs and numbers, printed in SymPy's
 canonical operand order (so the text is deterministic) with the parentheses C's precedence needs.
 """
@@ -11,16 +14,20 @@ import sympy as sp
 _FUNCTIONS = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.exp: "exp", sp.Abs: "fabs"}
 
 
+def literal(x: float) -> str:
+    """``RT(x)``: a literal of the cores' type (``rt_real.h``: x, or xf with RT_SINGLE); always with a point."""
+    return f"RT({float(x)!r})"
+
+
 def c_number(x: sp.Number) -> str:
-    """A SymPy number as a C double literal (parenthesised when negative)."""
+    """A SymPy number as a C literal of the cores' type (parenthesised when negative or a quotient)."""
     if x.is_Integer:
-        text = f"{float(int(x))!r}"
+        text = literal(int(x))
     elif x.is_Rational:
-        text = f"{float(x.p)!r}/{float(x.q)!r}"
-        return f"({text})"
+        return f"({literal(x.p)}/{literal(x.q)})"
     else:
-        text = repr(float(x))
-    return f"({text})" if text.startswith("-") else text
+        text = literal(x)
+    return f"({text})" if x.is_negative else text
 
 
 def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
@@ -35,7 +42,7 @@ def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
     if e.is_Symbol:
         return names.get(e, e.name)
     if e is sp.pi:
-        return "3.141592653589793"
+        return literal(float(sp.pi))
     if e.is_Add:
         out = []
         for k, term in enumerate(e.args):
@@ -56,7 +63,7 @@ def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
                 den.append(_factor(f.args[0] ** -f.args[1], names))
             else:
                 num.append(_factor(f, names))
-        text = "*".join(num) if num else "1.0"
+        text = "*".join(num) if num else literal(1.0)
         if den:
             text += "/" + ("(" + "*".join(den) + ")" if len(den) > 1 else den[0])
             text = f"({text})"
@@ -71,11 +78,11 @@ def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
         if expo.is_Integer and 1 < int(expo) <= 4:
             return "*".join([b] * int(expo))
         if expo.is_Integer and int(expo) < 0:
-            return f"1.0/({c_expr(base**-expo, names)})"
+            return f"{literal(1.0)}/({c_expr(base**-expo, names)})"
         if expo == sp.Rational(1, 2):
             return f"sqrt({c_expr(base, names)})"
         if expo == sp.Rational(-1, 2):
-            return f"1.0/sqrt({c_expr(base, names)})"
+            return f"{literal(1.0)}/sqrt({c_expr(base, names)})"
         return f"pow({c_expr(base, names)}, {c_expr(expo, names)})"
     name = _FUNCTIONS.get(e.func)
     if name is not None:
@@ -86,8 +93,6 @@ def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
 def _factor(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
     """``e`` printed as an operand of a product or quotient (parenthesised unless atomic)."""
     text = c_expr(e, names)
-    if e.is_Symbol or e.is_Function or (e.is_Number and not text.startswith("-")):
+    if e.is_Symbol or e.is_Function or e.is_Number:  # numbers: RT(x), or parenthesised by c_number
         return text
-    if e.is_Number:
-        return text if text.startswith("(") else f"({text})"
     return f"({text})"

@@ -18,7 +18,7 @@ import sympy as sp
 
 from ..evaluation.base_parameters import base_parameters
 from ..package import environment, read_template_file
-from .c_expr import c_expr
+from .c_expr import c_expr, literal
 
 if TYPE_CHECKING:
     from ..derivation import SymbolicModel
@@ -81,7 +81,7 @@ def expression_function(
             for c in range(M.cols):
                 e = exprs[k]
                 k += 1
-                assignments.append((label, r * M.cols + c, c_expr(sp.sympify(e), names) if e != 0 else "0.0"))
+                assignments.append((label, r * M.cols + c, c_expr(sp.sympify(e), names) if e != 0 else literal(0.0)))
     used = "\n".join(text for _, text in locals_) + "\n".join(text for _, _, text in assignments)
     return CFunction(
         name=name,
@@ -144,7 +144,8 @@ def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str
 def dynamics_files(prefix: str, functions: Mapping[str, CFunction]) -> dict[str, str]:
     """The files of ``<prefix>_dynamics`` holding ``functions``: header, source and the runtime they need.
 
-    Forward dynamics use ``rt_cholesky_solve``: ``rt_linalg.h``/``.c`` come along when it is among them.
+    ``rt_real.h`` (the floating-point type) comes along; forward dynamics use ``rt_cholesky_solve``:
+    ``rt_linalg.h``/``.c`` come along when they are among them.
     """
     env = environment()
     context = {"prefix": prefix, "functions": list(functions.values())}
@@ -152,6 +153,7 @@ def dynamics_files(prefix: str, functions: Mapping[str, CFunction]) -> dict[str,
         f"{prefix}_dynamics.h": env.get_template("emit/dynamics.h.j2").render(context),
         f"{prefix}_dynamics.c": env.get_template("emit/dynamics.c.j2").render(context),
     }
+    files["rt_real.h"] = read_template_file("runtime/rt_real.h")
     if any(f.kind == "forward_dynamics" for f in functions.values()):
         for suffix in (".h", ".c"):
             files[f"rt_linalg{suffix}"] = read_template_file(f"runtime/rt_linalg{suffix}")

@@ -36,7 +36,8 @@ STANDARD_HEADERS = {
     3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"),
 }
 #: Runtime files (templates/runtime/<name>.c and .h) of every FMU: faults of the core, text of the FMI layer.
-RUNTIME_ALWAYS = ("rt_fault", "rt_text")
+RUNTIME_ALWAYS = ("rt_fault", "rt_real", "rt_text")
+HEADER_ONLY = ("rt_real",)
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 CFLAGS = ["-std=c99", "-O2", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
@@ -130,8 +131,9 @@ def render(component: Component, fmi_version: int) -> Rendered:
     for name in GENERIC[fmi_version]:
         files[f"sources/{name}"] = read_template_file(f"fmu/{name}")
     for name in sorted({*RUNTIME_ALWAYS, *component.runtime}):
-        for suffix in (".h", ".c"):
-            files[f"sources/{name}{suffix}"] = read_template_file(f"runtime/{name}{suffix}")
+        files[f"sources/{name}.h"] = read_template_file(f"runtime/{name}.h")
+        if name not in HEADER_ONLY:
+            files[f"sources/{name}.c"] = read_template_file(f"runtime/{name}.c")
     for name in STANDARD_HEADERS[fmi_version]:
         files[f"sources/{name}"] = standard_header(name)
     context["c_files"] = sorted(n.split("/", 1)[1] for n in files if n.startswith("sources/") and n.endswith(".c"))

@@ -128,6 +128,7 @@ class Component:
     source: str = ""
     stop_time: float = 2.0
     step_size: float = 1e-3
+    precision_generic: bool = False  # the core compiles in double and in single precision (exportable)
 
     @property
     def core(self) -> str:
@@ -142,8 +143,9 @@ def _split(member: str) -> tuple[str, int | None]:
     return m.group(1), None if m.group(2) is None else int(m.group(2))
 
 
-def _number(x: float) -> str:
-    return repr(float(x))
+def _literal(x: float) -> str:
+    """A literal of the cores' type (rt_real.h: RT(x) is x, or xf in single precision)."""
+    return f"RT({float(x)!r})"
 
 
 class ComponentBuilder:
@@ -272,15 +274,16 @@ class ComponentBuilder:
                 continue
             if m.size is None:
                 v = starts.get(m.name)
-                lines.append(f"p->{m.name} = {_number(v.start) if v else '0.0'};" + (f" /* {v.name} */" if v else ""))
+                value = _literal(v.start if v else 0.0)
+                lines.append(f"p->{m.name} = {value};" + (f" /* {v.name} */" if v else ""))
                 continue
             given = [starts.get(f"{m.name}[{k}]") for k in range(m.size)]
             hidden = self._hidden_starts.get(m.name, [])
             if not any(given) and not hidden:
-                lines.append(f"for (int k = 0; k < {m.size}; k++) p->{m.name}[k] = 0.0;")
+                lines.append(f"for (int k = 0; k < {m.size}; k++) p->{m.name}[k] = RT(0.0);")
                 continue
             for k, v in enumerate(given):
-                value = _number(v.start) if v else _number(hidden[k]) if k < len(hidden) else "0.0"
+                value = _literal(v.start if v else hidden[k] if k < len(hidden) else 0.0)
                 lines.append(f"p->{m.name}[{k}] = {value};" + (f" /* {v.name} */" if v else ""))
         return lines
 
@@ -296,8 +299,13 @@ class ComponentBuilder:
         glue_context: Mapping[str, object] | None = None,
         stop_time: float = 2.0,
         step_size: float = 1e-3,
+        precision_generic: bool = False,
     ) -> Component:
-        """Render the core (``self.template`` extending ``models/core.c.j2``) and its header."""
+        """Render the core (``self.template`` extending ``models/core.c.j2``) and its header.
+
+        ``precision_generic``: the core is written in ``rt_real`` (double, or float with ``RT_SINGLE``) and can
+        be exported (``modelgen export``); otherwise it is double only.
+        """
         core = self.model_identifier
         members = self.members()
         ctx = {
@@ -307,6 +315,7 @@ class ComponentBuilder:
             "defaults": self.defaults(),
             "groups": {g: [m for m in members if m.group == g] for g in GROUPS},
             "group_types": GROUPS,
+            "real": "rt_real" if precision_generic else "double",
             **(context or {}),
         }
         env = environment()
@@ -329,6 +338,7 @@ class ComponentBuilder:
             source=self.source,
             stop_time=stop_time,
             step_size=step_size,
+            precision_generic=precision_generic,
         )
 
 

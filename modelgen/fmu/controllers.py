@@ -157,4 +157,5 @@ def controller_component(models: RobotModels, law: str, structure: str = "eq27")
         runtime=runtime,
         extra_sources=dynamics,
         update_reads_outputs=law == "robust_unmodeled",
+        precision_generic=True,
     )

@@ -112,7 +112,7 @@ def _adaptive(law: str, jumps: int) -> Component:
     v_text = "Lyapunov value " + ("(Eq. 78)" if law == "jumping" else "1/2 (M s^2 + th~' Gamma^-1 th~)")
     b.output("V", "", v_text, depends_on=_S_DEPS)
     context = {"n_jumps": jumps if law == "jumping" else 0}
-    return b.build(context, stop_time=float(jumps + 1) if law == "jumping" else 2.0)
+    return b.build(context, stop_time=float(jumps + 1) if law == "jumping" else 2.0, precision_generic=True)
 
 
 def master_force_design_component() -> Component:
@@ -200,7 +200,7 @@ def _four_channel() -> Component:
         depends_on=("x_m", "v_m", "a_m", "x_s", "v_s", "F_h"),
     )
     b.member("x", "yf", len(FOUR_CHANNEL_FILTERS), "filter states of C_m, C_s, C_1, C_2, C_3, C_4")
-    return b.build()
+    return b.build(precision_generic=True)
 
 
 def _wave_slave_pd() -> Component:
@@ -226,7 +226,7 @@ def _wave_slave_pd() -> Component:
     b.output("v_sd", "m/s", "decoded velocity command v_sd = (r u_s - F_s)/b", depends_on=dep)
     b.output("x_c", "m", "PD position state x_c = x_c0 + integral of (v_sd - v_s)", group="x")
     b.output("x_sd", "m", "commanded position x_s + x_c", depends_on=("x_s",))
-    return b.build()
+    return b.build(precision_generic=True)
 
 
 def _nominal_parameters(b: ComponentBuilder, nominal: bool) -> None:
@@ -275,7 +275,7 @@ def _known_tv(law: str = "known_tv") -> Component:
     for k, n in enumerate(("M", "B", "K")):
         b.output(f"theta[{k + 1}]", "", th_text.format(n))
     b.output("V", "", v_text, depends_on=_S_DEPS)
-    return b.build({"law": law})
+    return b.build({"law": law}, precision_generic=True)
 
 
 def _adaptive_tv(law: str) -> Component:
@@ -320,7 +320,7 @@ def _adaptive_tv(law: str) -> Component:
         b.output("sigma_theta", "", "switching sigma_theta (Eq. 107)")
         b.output("sigma_psi", "", "switching sigma_psi (Eq. 108)")
     b.output("V", "", "Lyapunov value of Eq. (99)", depends_on=_S_DEPS)
-    return b.build(runtime=("rt_adaptive", "rt_ode") if unparam else ())
+    return b.build(runtime=("rt_adaptive", "rt_ode") if unparam else (), precision_generic=True)
 
 
 def teleop_controller_component(law: str, jumps: int = 2) -> Component:

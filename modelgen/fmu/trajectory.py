@@ -236,4 +236,4 @@ def trajectory_component(
         for i in range(n):
             b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {i + 1}")
     context = {"kind_description": _DESCRIPTIONS[kind], "n": n, "n_via": K, "slack": repr(SLACK)}
-    return b.build(context, outputs_follow_inputs=False, stop_time=_stop_time(kind, values))
+    return b.build(context, outputs_follow_inputs=False, stop_time=_stop_time(kind, values), precision_generic=True)

@@ -3,8 +3,8 @@
 
 #include <stddef.h>
 
-int rt_fail_bound(rt_fault *fault, const char *what, const char *name, int index, double value, const char *bound_name,
-                  double bound) {
+int rt_fail_bound(rt_fault *fault, const char *what, const char *name, int index, rt_real value,
+                  const char *bound_name, rt_real bound) {
     if (fault != NULL) {
         fault->what = what;
         fault->name = name;
@@ -16,6 +16,6 @@ int rt_fail_bound(rt_fault *fault, const char *what, const char *name, int index
     return 1;
 }
 
-int rt_fail(rt_fault *fault, const char *what, const char *name, int index, double value) {
-    return rt_fail_bound(fault, what, name, index, value, NULL, 0.0);
+int rt_fail(rt_fault *fault, const char *what, const char *name, int index, rt_real value) {
+    return rt_fail_bound(fault, what, name, index, value, NULL, RT(0.0));
 }

@@ -6,20 +6,22 @@
 #ifndef RT_FAULT_H
 #define RT_FAULT_H
 
+#include "rt_real.h"
+
 typedef struct {
     const char *what; /* what is wrong, e.g. "Lambda must be positive" */
     const char *name; /* the quantity shown with it, e.g. "Lambda" or "t" */
     int index;        /* 1-based element of name (shown as name[index]), 0 for a scalar */
-    double value;     /* its value */
+    rt_real value;    /* its value */
     const char *bound_name; /* NULL, or the limit it was held against, e.g. "minimum delay" */
-    double bound;           /* the value of that limit */
+    rt_real bound;          /* the value of that limit */
 } rt_fault;
 
 /* Fill *fault (if not NULL) and return 1: `return rt_fail(fault, "KD must be positive", "KD", 2, p->KD[1]);` */
-int rt_fail(rt_fault *fault, const char *what, const char *name, int index, double value);
+int rt_fail(rt_fault *fault, const char *what, const char *name, int index, rt_real value);
 
 /* The same with the limit the value was held against: rt_fail_bound(fault, "...", "step", 0, h, "minimum delay", d). */
-int rt_fail_bound(rt_fault *fault, const char *what, const char *name, int index, double value, const char *bound_name,
-                  double bound);
+int rt_fail_bound(rt_fault *fault, const char *what, const char *name, int index, rt_real value,
+                  const char *bound_name, rt_real bound);
 
 #endif /* RT_FAULT_H */
