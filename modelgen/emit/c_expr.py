@@ -1,7 +1,8 @@
 """C99 text of a SymPy expression: the small, fast printer of everything the code generator emits.
 
-Numbers are printed as ``RT(x)`` literals of the cores' floating-point type (``rt_real``, see
-``templates/runtime/rt_real.h``), so the same text compiles in double and in single precision.
+Numbers are printed as ``RT(x)`` literals of the cores' floating-point type and functions as
+``rt_sin``, ``rt_sqrt``, … (``rt_real``, see ``templates/runtime/rt_real.h``), so the same text
+compiles in double and in single precision.
 
 Sums, products, integer and half powers, sin/cos/tan/exp/abs and numbers, printed in SymPy's
 canonical operand order (so the text is deterministic) with the parentheses C's precedence needs.
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-_FUNCTIONS = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.exp: "exp", sp.Abs: "fabs"}
+_FUNCTIONS = {sp.sin: "rt_sin", sp.cos: "rt_cos", sp.tan: "rt_tan", sp.exp: "rt_exp", sp.Abs: "rt_fabs"}
 
 
 def literal(x: float) -> str:
@@ -80,10 +81,10 @@ def c_expr(e: sp.Basic, names: dict[sp.Symbol, str]) -> str:
         if expo.is_Integer and int(expo) < 0:
             return f"{literal(1.0)}/({c_expr(base**-expo, names)})"
         if expo == sp.Rational(1, 2):
-            return f"sqrt({c_expr(base, names)})"
+            return f"rt_sqrt({c_expr(base, names)})"
         if expo == sp.Rational(-1, 2):
-            return f"{literal(1.0)}/sqrt({c_expr(base, names)})"
-        return f"pow({c_expr(base, names)}, {c_expr(expo, names)})"
+            return f"{literal(1.0)}/rt_sqrt({c_expr(base, names)})"
+        return f"rt_pow({c_expr(base, names)}, {c_expr(expo, names)})"
     name = _FUNCTIONS.get(e.func)
     if name is not None:
         return f"{name}({c_expr(e.args[0], names)})"

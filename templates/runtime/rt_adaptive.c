@@ -5,7 +5,7 @@ rt_real rt_norm2(const rt_real *x, int n) {
     rt_real r = RT(0.0);
     int i;
     for (i = 0; i < n; i++) r += x[i] * x[i];
-    return sqrt(r);
+    return rt_sqrt(r);
 }
 
 rt_real rt_switching_sigma(rt_real norm, rt_real bound, rt_real sigma0) {

@@ -7,7 +7,7 @@ int rt_cholesky_solve(rt_real *A, rt_real *b, int n) {
         rt_real s = A[j * n + j];
         for (k = 0; k < j; k++) s -= A[j * n + k] * A[j * n + k];
         if (!(s > RT(0.0))) return -1;
-        A[j * n + j] = sqrt(s);
+        A[j * n + j] = rt_sqrt(s);
         for (i = j + 1; i < n; i++) {
             rt_real r = A[i * n + j];
             for (k = 0; k < j; k++) r -= A[i * n + k] * A[j * n + k];

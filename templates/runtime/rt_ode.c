@@ -4,7 +4,7 @@
 long rt_substeps(rt_real step, rt_real max_step, long limit) {
     rt_real count;
     if (!(max_step > RT(0.0))) return 0;
-    count = ceil(step / max_step - RT(1e-9));
+    count = rt_ceil(step / max_step - RT(1e-9));
     if (!(count <= (rt_real)limit)) return 0; /* also NaN and infinity: never converted to long */
     return count < RT(1.0) ? 1 : (long)count;
 }
