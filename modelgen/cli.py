@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from .derivation import derive
 from .errors import InputError
 from .evaluation import ModelCheckError, base_parameters, latex_report, numeric, run_checks, summary_dict, summary_text
+from .export.vectors import ExportFailure
 from .fmu.build import BuildError
 from .generate import generate, generate_teleop
 from .package import __version__, copy_examples, list_examples
@@ -89,6 +90,23 @@ def _parser() -> argparse.ArgumentParser:
     robot_args(bench)
     bench.add_argument("--json", action="store_true", help='print {"robot": ..., "ns_per_call": {...}}')
     bench.add_argument("--cflags", default="-O2", help="compiler flags (default -O2)")
+    exp = sub.add_parser(
+        "export",
+        help="export a controller's C code as a standalone library for a target, with its test vectors",
+        description="Write the controller's C code (the model core its FMU is built from), the model functions "
+        "and runtime it needs, build files, a README and a test program with vectors recorded from the FMU in a "
+        "closed loop; `make -C DIR test` runs them on the target.",
+    )
+    exp.add_argument(
+        "controller", metavar="CONTROLLER", help="e.g. slotine_li, trajectory_quintic, teleop_adaptive_slave"
+    )
+    exp.add_argument("--robot", metavar="ROBOT", help="robot file (manipulator controllers, trajectories)")
+    exp.add_argument("--target", default="host", help="host (default), aarch64-linux or cortex-m4f")
+    exp.add_argument("--precision", default=None, help="double (default; single on cortex-m4f) or single")
+    exp.add_argument(
+        "--out", metavar="DIR", help="output folder (default generated/export/<name>-<target>-<precision>)"
+    )
+    exp.add_argument("--quiet", action="store_true", help="no progress messages")
     examples = sub.add_parser(
         "examples",
         help="list the shipped example robots and scenarios, or copy them into DIR/examples",
@@ -117,6 +135,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "examples":
             return _examples(args.dir)
+        if args.command == "export":
+            from .export import TARGETS, export_controller
+
+            precision = args.precision
+            if precision is None:
+                precision = TARGETS[args.target].precisions[0] if args.target in TARGETS else "double"
+            made = export_controller(
+                args.controller, args.robot, args.target, precision, args.out, progress=None if args.quiet else print
+            )
+            if args.quiet:
+                print(made.folder)
+            return 0
         if args.command == "generate-teleop":
             generate_teleop(
                 args.out, args.fmi, progress=None if args.quiet else print, operator_table=args.operator_table
@@ -161,7 +191,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print(f"modelgen: error: {exc}", file=sys.stderr)
         return 2
-    except (ModelCheckError, BuildError) as exc:  # a failed check or compiler: not the input's fault
+    except (ModelCheckError, BuildError, ExportFailure) as exc:  # a failed check, compiler or loop: not the input
         print(f"modelgen: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

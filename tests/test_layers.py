@@ -22,7 +22,7 @@ MODELGEN_LAYERS = (
     ("modelgen.evaluation",),
     ("modelgen.emit",),
     ("modelgen.fmu",),
-    ("modelgen.generate", "modelgen.bench"),
+    ("modelgen.generate", "modelgen.bench", "modelgen.export"),
     ("modelgen.cli", "modelgen.__main__", "modelgen"),
 )
 # cosim: the co-simulation core, then the analysis and reporting on top of it, then the command line

@@ -44,7 +44,10 @@ TELEOP = {
         "jumping",
         "teleop_b_jumping",
         "controller",
-        overrides={"controller": {"t_k[1]": 0.3, "t_k[2]": 0.6}, "environment": {"t_k[1]": 0.3, "t_k[2]": 0.6}},
+        overrides={
+            "controller": {"t_k[1]": 0.30025, "t_k[2]": 0.60025},
+            "environment": {"t_k[1]": 0.30025, "t_k[2]": 0.60025},
+        },
     ),
     "teleop_known_tv_slave": TeleopLoop("known_tv", "teleop_c_disturbed", "controller", swap="known_tv"),
     "teleop_disturbed_tv_slave": TeleopLoop("disturbed_tv", "teleop_c_disturbed", "controller"),
@@ -67,7 +70,9 @@ def component_of(name: str, models: RobotModels | None) -> Component:
         law, _, structure = name.partition("_eq") if name.startswith("robust_unmodeled") else (name, "", "")
         return controller_component(models, law, f"eq{structure}" if structure else "eq27")
     if name in TRAJECTORIES:
-        return trajectory_component(name.removeprefix("trajectory_"), models.robot.dof, name=f"{models.robot.name}_trajectory")
+        return trajectory_component(
+            name.removeprefix("trajectory_"), models.robot.dof, name=f"{models.robot.name}_trajectory"
+        )
     return teleop_controller_component(TELEOP[name].law)
 
 
@@ -80,8 +85,8 @@ def builders(models: RobotModels | None) -> dict[str, Callable[[], Component]]:
     if models is not None:
         table[f"{models.robot.name}_plant"] = lambda: plant_component(models)
         for kind in KINDS:
-            table[f"{models.robot.name}_trajectory_{kind}"] = (
-                lambda kind=kind: trajectory_component(kind, models.robot.dof, name=f"{models.robot.name}_trajectory")
+            table[f"{models.robot.name}_trajectory_{kind}"] = lambda kind=kind: trajectory_component(
+                kind, models.robot.dof, name=f"{models.robot.name}_trajectory"
             )
     else:
         for component in teleop_components():

@@ -26,7 +26,11 @@ from .registry import MANIPULATOR, TELEOP, TRAJECTORIES, builders
 CONTROLLER = "controller"
 
 
-class VectorError(RuntimeError):
+class ExportFailure(RuntimeError):
+    """An export could not be made: the closed loop failed, or the target's compiler rejected the code."""
+
+
+class VectorError(ExportFailure):
     """The closed loop could not be co-simulated (the message holds cosim's)."""
 
 
@@ -66,9 +70,23 @@ def _manipulator_loop(name: str, models: RobotModels, controller: str) -> tuple[
     return system, text
 
 
-def _trajectory_loop(name: str, controller: str) -> tuple[dict, str]:
-    system = {"name": f"export_{name}", "step": 0.001, "stop_time": 2.5, "components": {CONTROLLER: {"fmu": controller}}}
-    return system, "the generator alone over 2.5 s with its default parameters"
+#: Event times of the recordings a quarter step off the sample points: a sample exactly at a switching time
+#: falls on either side by the last bit of the time, which a recording should not depend on.
+OFFSET = 0.00025
+
+
+def _trajectory_loop(name: str, controller: str, kind: str) -> tuple[dict, str]:
+    timing = {
+        "cubic": {"t_start": 0.1 + OFFSET, "T": 1.5},
+        "quintic": {"t_start": 0.1 + OFFSET, "T": 1.5},
+        "lspb": {"t_start": 0.1 + OFFSET, "T": 1.5},
+        "via": {"t_via[1]": 0.1 + OFFSET, "t_via[2]": 0.8 + OFFSET, "t_via[3]": 1.5 + OFFSET},
+        "sine": {},
+    }[kind]
+    components = {CONTROLLER: {"fmu": controller, "parameters": timing}}
+    system = {"name": f"export_{name}", "step": 0.001, "stop_time": 2.0, "components": components}
+    shown = ", ".join(f"{k} = {v:g}" for k, v in timing.items())
+    return system, "the generator alone over 2 s" + (f" ({shown})" if shown else "")
 
 
 def _teleop_loop(name: str, controller: str) -> tuple[dict, str, str]:
@@ -95,7 +113,7 @@ def record(name: str, component: Component, models: RobotModels | None) -> Vecto
         system, text = _manipulator_loop(name, models, fmu_name)
         who = CONTROLLER
     elif name in TRAJECTORIES:
-        system, text = _trajectory_loop(name, fmu_name)
+        system, text = _trajectory_loop(name, fmu_name, name.removeprefix("trajectory_"))
         who = CONTROLLER
     else:
         system, text, who = _teleop_loop(name, fmu_name)
@@ -119,7 +137,7 @@ def record(name: str, component: Component, models: RobotModels | None) -> Vecto
         data = np.load(folder / "out" / f"{system['name']}.npz")
         names = [str(n) for n in data["names"]]
         values = np.asarray(data["values"], dtype=float)
-    fed = {dst.split(".", 1)[1]: src for src, dst in system["connections"] if dst.split(".", 1)[0] == who}
+    fed = {dst.split(".", 1)[1]: src for src, dst in system.get("connections", []) if dst.split(".", 1)[0] == who}
 
     def column(full: str) -> np.ndarray:
         return values[:, names.index(full)]

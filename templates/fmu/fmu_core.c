@@ -184,6 +184,7 @@ FmuStatus fmu_setup(FmuInstance *instance, double start_time) {
     instance->start_time = start_time;
     instance->time = start_time;
     instance->data.time = start_time;
+    instance->clock_step = 0.0;
     return FMU_OK;
 }
 
@@ -221,6 +222,7 @@ FmuStatus fmu_reset(FmuInstance *instance) {
     instance->data = instance->defaults;
     instance->time = 0.0;
     instance->start_time = 0.0;
+    instance->clock_step = 0.0;
     instance->state = STATE_INSTANTIATED;
     return FMU_OK;
 }
@@ -301,6 +303,7 @@ FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n,
 
 FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
     FmuStatus status;
+    double end;
     size_t i;
     if (!fmu_allowed(instance, "DoStep", STATE_STEP_COMPLETE)) return FMU_ERROR;
     if (!(step > 0.0) || !isfinite(step)) {
@@ -312,7 +315,13 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
                 current_time, instance->time);
         return FMU_ERROR;
     }
-    status = model_step(instance, instance->time, step);
+    if (step != instance->clock_step) { /* a step of another length: count from here */
+        instance->clock_base = instance->time;
+        instance->clock_step = step;
+        instance->clock_steps = 0;
+    }
+    end = instance->clock_base + (double)(instance->clock_steps + 1) * step;
+    status = model_step(instance, instance->time, step, end);
     if (status > FMU_WARNING) {
         instance->state = STATE_ERROR;
         return status;
@@ -321,13 +330,14 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
         const FmuRealVariable *var = &FMU_REAL_VARIABLES[i];
         if ((var->causality == CAUS_OUTPUT || var->causality == CAUS_LOCAL) && !isfinite(*real_slot(instance, var))) {
             fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: '%s' became non-finite at t = %.17g", var->name,
-                    current_time + step);
+                    end);
             instance->state = STATE_ERROR;
             return FMU_ERROR;
         }
     }
-    instance->time = current_time + step;
-    instance->data.time = instance->time;
+    instance->clock_steps++;
+    instance->time = end;
+    instance->data.time = end;
     return status;
 }
 

@@ -71,6 +71,11 @@ typedef struct FmuInstance {
     FmuState state;
     double time;
     double start_time;
+    /* The clock: time = clock_base + clock_steps * clock_step, counted in communication steps of one length
+     * (no drift from adding steps, and the same bits whatever the master's own representation of time). */
+    double clock_base;
+    double clock_step;
+    long long clock_steps;
     int logging_on;
     int inputs_changed;        /* set by fmu_set_real, cleared after model_outputs */
     FmuLogger logger;
@@ -87,7 +92,8 @@ typedef struct FmuInstance {
 extern const FmuRealVariable FMU_REAL_VARIABLES[FMU_N_REALS];
 void model_defaults(ModelData *data);
 FmuStatus model_initialize(FmuInstance *instance);
-FmuStatus model_step(FmuInstance *instance, double time, double step);
+/* Advance from time over step (inputs held), the outputs at end (the FMU's clock after the step). */
+FmuStatus model_step(FmuInstance *instance, double time, double step, double end);
 /* Recompute outputs that depend directly on inputs (direct feedthrough); called
  * by fmu_get_real when inputs or parameters were set since the last call. */
 FmuStatus model_outputs(FmuInstance *instance);
