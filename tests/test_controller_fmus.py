@@ -7,6 +7,7 @@ import shutil
 import numpy as np
 import pytest
 from conftest import EXAMPLES
+from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_driver import FmuDriver
 
@@ -292,3 +293,24 @@ def test_monitored_s_and_V_of_the_non_adaptive_laws_use_their_Lambda(built, law)
         np.testing.assert_allclose(s, s_expected, rtol=1e-14, atol=1e-15)
         np.testing.assert_allclose(V, 0.5 * s_expected @ num.D(q) @ s_expected, rtol=1e-12)
     np.testing.assert_array_equal(taus[0], taus[1])
+
+
+@pytest.mark.parametrize(
+    "law, structure, bad, boundary",
+    [
+        ("pd", "eq27", {"Kp[2]": 0.0}, {"Kd[1]": 0.0}),  # Kd = 0: an undamped loop, still a law
+        ("pd_gravity", "eq27", {"Kd[1]": -1.0}, {"Kd[2]": 0.0}),
+        ("inverse_dynamics", "eq27", {"chi0[1]": -100.0}, {"chi1[1]": 0.0}),
+        ("slotine_li", "eq27", {"Lambda[2]": 0.0}, {"KD[1]": 1e-9}),
+        ("robust_sigma", "eq27", {"KD[1]": -10.0}, {"sigma0": 0.0}),
+        ("robust_unmodeled", "eq27", {"lambda3[1]": 0.0}, {"delta3[2]": 0.0}),  # delta = 0: the sign of Eq. 44
+        ("robust_unmodeled", "eq41", {"delta2[1]": -0.01}, {"delta1[1]": 0.0}),
+        ("robust_unmodeled", "eq44", {"lambda1[2]": -0.5}, {"Lambda[1]": 0.1}),
+    ],
+)
+def test_gains_the_law_needs_positive_are_checked(built, law, structure, bad, boundary):
+    """Initialization ends in an error for a gain the proof needs positive (K_p, chi0, Lambda, K_D, lambda_j)
+    or non-negative (K_d, chi1, delta_j); the boundary value of a non-negative gain is accepted."""
+    with pytest.raises(FMICallException):
+        FmuDriver(built[law, structure, 2], bad)
+    FmuDriver(built[law, structure, 2], boundary).close()

@@ -42,6 +42,7 @@ def rt(request, tmp_path_factory) -> ctypes.CDLL:
         ctypes.c_double,
         ctypes.c_long,
         DOUBLE_P,
+        DOUBLE_P,
         ctypes.c_int,
     ]
     dll.rt_rk4.argtypes += [DOUBLE_P]
@@ -126,7 +127,7 @@ def test_rk4_step_is_the_fourth_order_taylor_polynomial_of_a_linear_system(rt):
     for h in (0.1, 0.01):
         x = np.array([1.0, -0.5])
         x0 = x.copy()
-        assert rt.rt_rk4(f, None, 0.0, h, 1, _ptr(x), 2, _ptr(np.zeros(10))) == 0
+        assert rt.rt_rk4(f, None, 0.0, h, 1, _ptr(x), None, 2, _ptr(np.zeros(10))) == 0
         hA = h * A
         P = np.eye(2) + hA + hA @ hA / 2 + hA @ hA @ hA / 6 + hA @ hA @ hA @ hA / 24
         np.testing.assert_allclose(x, P @ x0, rtol=1e-14, atol=1e-15)
@@ -143,7 +144,7 @@ def test_rk4_converges_at_fourth_order_with_time_in_the_stages(rt):
     errors = []
     for substeps in (128, 256, 512):
         x = np.array([1.0])
-        assert rt.rt_rk4(f, None, 0.5, 2.0, substeps, _ptr(x), 1, _ptr(np.zeros(5))) == 0
+        assert rt.rt_rk4(f, None, 0.5, 2.0, substeps, _ptr(x), None, 1, _ptr(np.zeros(5))) == 0
         t = 2.5
         exact = 0.5 * (math.cos(t) + math.sin(t)) + math.exp(-2.0) * (1.0 - 0.5 * (math.cos(0.5) + math.sin(0.5)))
         errors.append(abs(x[0] - exact))
@@ -161,9 +162,60 @@ def test_rk4_stops_at_the_first_failing_stage_and_passes_its_status(rt):
         return 7 if len(calls) == 6 else 0  # the second stage of the second sub-step
 
     x = np.array([0.0])
-    assert rt.rt_rk4(f, None, 0.0, 1.0, 4, _ptr(x), 1, _ptr(np.zeros(5))) == 7
+    assert rt.rt_rk4(f, None, 0.0, 1.0, 4, _ptr(x), None, 1, _ptr(np.zeros(5))) == 7
     assert x[0] == pytest.approx(0.25)  # one completed sub-step of x' = 1
     assert calls[-1] == pytest.approx(0.375)
+
+
+FLOAT_P = ctypes.POINTER(ctypes.c_float)
+RHS_SINGLE = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_float, FLOAT_P, FLOAT_P)
+
+
+@pytest.fixture(scope="module")
+def rt_single(tmp_path_factory) -> ctypes.CDLL:
+    """rt_ode in single precision (-DRT_SINGLE), warning-free also with -Wdouble-promotion."""
+    lib = tmp_path_factory.mktemp("single") / "librt_ode.so"
+    flags = [*FLAGS, "-DRT_SINGLE", "-Wdouble-promotion", "-Wfloat-conversion"]
+    proc = subprocess.run(
+        [COMPILERS[0], *flags, str(RUNTIME / "rt_ode.c"), "-o", str(lib), "-lm"], capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr
+    dll = ctypes.CDLL(str(lib))
+    dll.rt_rk4.argtypes = [RHS_SINGLE, ctypes.c_void_p, ctypes.c_float, ctypes.c_float, ctypes.c_long]
+    dll.rt_rk4.argtypes += [FLOAT_P, FLOAT_P, ctypes.c_int, FLOAT_P]
+    dll.rt_accumulate.argtypes = [FLOAT_P, FLOAT_P, ctypes.c_float]
+    return dll
+
+
+def test_compensated_sums_keep_increments_a_float_rounds_away(rt_single):
+    """x' = c, x(0) = 1, c = 1e-4, 10 000 calls of one RK4 step h = 1e-3 (as a controller's estimate,
+    one call per sample): exact x = 1 + c t = 1.001.  Each increment c h = 1e-7 is more than half an ulp
+    of 1 in single precision (5.96e-8), so a plain float sum rounds every one up to an ulp (1.19e-7):
+    x = 1.00119.  With the carry the sum is the float nearest 1.001 (within one ulp)."""
+
+    @RHS_SINGLE
+    def f(context, t, x, dx):
+        dx[0] = 1e-4
+        return 0
+
+    work = np.zeros(5, dtype=np.float32)
+    plain = np.ones(1, dtype=np.float32)
+    summed = np.ones(1, dtype=np.float32)
+    carry = np.zeros(1, dtype=np.float32)
+    fp = lambda a: a.ctypes.data_as(FLOAT_P)  # noqa: E731
+    for k in range(10_000):
+        t = np.float32(k * 1e-3)
+        assert rt_single.rt_rk4(f, None, t, 1e-3, 1, fp(plain), None, 1, fp(work)) == 0
+        assert rt_single.rt_rk4(f, None, t, 1e-3, 1, fp(summed), fp(carry), 1, fp(work)) == 0
+    ulp = float(np.spacing(np.float32(1.0)))
+    assert abs(float(plain[0]) - 1.001) > 1e-4  # the rounding bias of the plain sum: ~1.9e-4
+    assert abs(float(summed[0]) - 1.001) <= ulp
+    # rt_accumulate alone: 1 + 100 000 x 5e-8 = 1.005 (each 5e-8 is below half an ulp: a plain sum stays at 1)
+    x = np.ones(1, dtype=np.float32)
+    c = np.zeros(1, dtype=np.float32)
+    for _ in range(100_000):
+        rt_single.rt_accumulate(fp(x), fp(c), 5e-8)
+    assert abs(float(x[0]) - 1.005) <= ulp
 
 
 def test_norm_and_switching_sigma_of_eq19(rt):

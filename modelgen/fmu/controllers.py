@@ -33,25 +33,44 @@ FUNCTIONS = {"pd": ("D",), "pd_gravity": ("D", "phi"), "inverse_dynamics": ("D",
 _MONITOR = "Lambda of the monitored s = de/dt + Lambda e (Eq. 7; not part of this law)"
 
 
-def _per_joint(law: str, structure: str) -> list[tuple[str, float, str]]:
-    """The per-joint gains of ``law``: (name, start, description)."""
+_POSITIVE, _NONNEGATIVE = "must be positive", "must be >= 0"
+
+
+def _per_joint(law: str, structure: str) -> list[tuple[str, float, str, str]]:
+    """The per-joint gains of ``law``: (name, start, description, what ``check`` requires: "" for a gain
+    the law does not use)."""
+    pd = [
+        ("Lambda", 5.0, _MONITOR, ""),
+        ("Kp", 100.0, "proportional gain", f"Kp {_POSITIVE} (Eqs. 47-49)"),
+        ("Kd", 20.0, "derivative gain", f"Kd {_NONNEGATIVE} (Eqs. 47-49)"),
+    ]
     gains = {
-        "pd": [("Lambda", 5.0, _MONITOR), ("Kp", 100.0, "proportional gain"), ("Kd", 20.0, "derivative gain")],
-        "pd_gravity": [("Lambda", 5.0, _MONITOR), ("Kp", 100.0, "proportional gain"), ("Kd", 20.0, "derivative gain")],
+        "pd": pd,
+        "pd_gravity": pd,
         "inverse_dynamics": [
-            ("Lambda", 5.0, _MONITOR),
-            ("chi0", 100.0, "position gain chi0 (Eq. 55)"),
-            ("chi1", 20.0, "velocity gain chi1"),
+            ("Lambda", 5.0, _MONITOR, ""),
+            ("chi0", 100.0, "position gain chi0 (Eq. 55)", f"chi0 {_POSITIVE} (Eq. 55)"),
+            ("chi1", 20.0, "velocity gain chi1", f"chi1 {_NONNEGATIVE} (Eq. 55)"),
         ],
-        "slotine_li": [("Lambda", 5.0, "Lambda of s = de/dt + Lambda e (Eq. 6)"), ("KD", 10.0, "K_D (Eq. 13)")],
-        "robust_sigma": [("Lambda", 5.0, "Lambda (Eq. 6)"), ("KD", 10.0, "K_D (Eq. 16)")],
-        "robust_unmodeled": [("Lambda", 5.0, "Lambda (Eq. 6)"), ("KD", 10.0, "K_D (Eq. 27)")],
+        "slotine_li": [
+            ("Lambda", 5.0, "Lambda of s = de/dt + Lambda e (Eq. 6)", f"Lambda {_POSITIVE} (Eq. 6)"),
+            ("KD", 10.0, "K_D (Eq. 13)", f"KD {_POSITIVE} (Eq. 13)"),
+        ],
+        "robust_sigma": [
+            ("Lambda", 5.0, "Lambda (Eq. 6)", f"Lambda {_POSITIVE} (Eq. 6)"),
+            ("KD", 10.0, "K_D (Eq. 16)", f"KD {_POSITIVE} (Eq. 16)"),
+        ],
+        "robust_unmodeled": [
+            ("Lambda", 5.0, "Lambda (Eq. 6)", f"Lambda {_POSITIVE} (Eq. 6)"),
+            ("KD", 10.0, "K_D (Eq. 27)", f"KD {_POSITIVE} (Eq. 27)"),
+        ],
     }[law]
     if law == "robust_unmodeled":  # eq27 uses phi_3 only (phi_1,2 = m s); eq44 has no deltas (sign)
+        eq = "(Eq. 44)" if structure == "eq44" else "(Eqs. 30/41)"
         for j in (1, 2, 3) if structure != "eq27" else (3,):
-            gains.append((f"lambda{j}", 0.5, f"lambda_{j}i of Eqs. (30)/(41)"))
+            gains.append((f"lambda{j}", 0.5, f"lambda_{j}i of Eqs. (30)/(41)", f"lambda{j} {_POSITIVE} {eq}"))
             if structure != "eq44":
-                gains.append((f"delta{j}", 0.01, f"delta_{j}i of Eqs. (30)/(41)"))
+                gains.append((f"delta{j}", 0.01, f"delta_{j}i of Eqs. (30)/(41)", f"delta{j} {_NONNEGATIVE} {eq}"))
     return gains
 
 
@@ -86,8 +105,11 @@ def controller_component(models: RobotModels, law: str, structure: str = "eq27")
             b.parameter(p.name, float(p.nominal), "", f"controller's model: {p.description or p.name}", f"par[{k}]")
     nominal = [float(p.nominal) for p in params]  # time-varying ones too (not exposed)
     b.member("p", "par", max(len(params), 1), "the controller's copy of the named parameters", starts=nominal)
-    for name, start, text in _per_joint(law, structure):
+    gain_checks = []
+    for name, start, text, required in _per_joint(law, structure):
         b.parameters(name, [start] * n, "", lambda i, text=text: f"{text}, joint {i + 1}")
+        if required:
+            gain_checks.append({"name": name, "strict": _POSITIVE in required, "what": required})
     if adaptive:
         b.parameters("Gamma", [1.0] * r, "", lambda k: f"adaptation weight Gamma_{k + 1} (rate -Y^T s / Gamma)")
         b.parameters("theta_hat0", theta_nominal, "", lambda k: f"initial estimate of theta_{k + 1} = {theta_def[k]}")
@@ -118,6 +140,7 @@ def controller_component(models: RobotModels, law: str, structure: str = "eq27")
     if adaptive:
         for k in range(r):
             b.output(f"theta_hat[{k + 1}]", "", f"estimate of theta_{k + 1} = {theta_def[k]}", group="x")
+        b.member("x", "carry", r, "what rounding took from theta_hat (compensated sums, rt_rk4)")
     b.output("V", "", "Lyapunov value (Eqs. 15, 21)", depends_on=inputs)
     b.output("sigma", "", "switching sigma (Eq. 19)")
     b.output(
@@ -129,6 +152,7 @@ def controller_component(models: RobotModels, law: str, structure: str = "eq27")
     if law == "robust_unmodeled":
         b.member("x", "m3", comment="sup of |u_i| over the past communication points (Eq. 28)")
     context = {
+        "gain_checks": gain_checks,
         "robot": robot_id,
         "n": n,
         "law": law,

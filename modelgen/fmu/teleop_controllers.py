@@ -109,10 +109,16 @@ def _adaptive(law: str, jumps: int) -> Component:
             b.output(f"K_hat_k[{i + 1}]", "N/m", f"estimate of K_{i + 1}", group="x")
         b.output("active", "1", "index i with f_i(t) = 1 (Eq. 75)")
         b.member("x", "M_hat", comment="estimate of M")
+        b.member("x", "carry_M", comment="what rounding took from M_hat (compensated sums, rt_accumulate)")
+        b.member("x", "carry_B", jumps + 1, "the same for B_hat_k")
+        b.member("x", "carry_K", jumps + 1, "the same for K_hat_k")
+    else:
+        b.member("x", "carry", 3, "what rounding took from theta_hat (compensated sums, rt_accumulate)")
     v_text = "Lyapunov value " + ("(Eq. 78)" if law == "jumping" else "1/2 (M s^2 + th~' Gamma^-1 th~)")
     b.output("V", "", v_text, depends_on=_S_DEPS)
     context = {"n_jumps": jumps if law == "jumping" else 0}
-    return b.build(context, stop_time=float(jumps + 1) if law == "jumping" else 2.0, precision_generic=True)
+    stop = float(jumps + 1) if law == "jumping" else 2.0
+    return b.build(context, stop_time=stop, runtime=("rt_ode",), precision_generic=True)
 
 
 def master_force_design_component() -> Component:
@@ -314,13 +320,14 @@ def _adaptive_tv(law: str) -> Component:
     for j in range(6):
         b.output(f"theta_hat0[{j + 1}]", "", f"estimate of {THETA0_NAMES[j]}", group="x")
     b.output("psi_hat0", "kg", "estimate of psi_0 = M1", group="x")
+    b.member("x", "carry", 7, "what rounding took from theta_hat0, psi_hat0 (compensated sums, rt_ode.h)")
     for k, n in enumerate(("M", "B", "K")):
         b.output(f"theta_hat[{k + 1}]", "", f"current estimate of {n}(t) = (Y0 theta_hat0)_{k + 1}")
     if unparam:
         b.output("sigma_theta", "", "switching sigma_theta (Eq. 107)")
         b.output("sigma_psi", "", "switching sigma_psi (Eq. 108)")
     b.output("V", "", "Lyapunov value of Eq. (99)", depends_on=_S_DEPS)
-    return b.build(runtime=("rt_adaptive", "rt_ode") if unparam else (), precision_generic=True)
+    return b.build(runtime=("rt_adaptive", "rt_ode") if unparam else ("rt_ode",), precision_generic=True)
 
 
 def teleop_controller_component(law: str, jumps: int = 2) -> Component:
