@@ -21,7 +21,6 @@ from __future__ import annotations
 import hashlib
 import json
 import shutil
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from .fmu.plant import plant_component
 from .fmu.robot_models import RobotModels
 from .fmu.teleop import teleop_components
 from .fmu.trajectory import KINDS, trajectory_component
+from .output import GENERATOR, MANIFEST, check_output_folder, replace_folder, staging_folder
 from .package import __version__
 from .spec.force_table import parse_force_table, read_table_bytes
 from .spec.load import load_robot
@@ -58,8 +58,7 @@ def _write_bundle(
 
     versions = [2, 3] if fmi == "both" else [int(fmi)]
     files = dict(files or {})
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = staging_folder(out)
     try:
         for rel, data in files.items():
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
@@ -71,15 +70,13 @@ def _write_bundle(
                 build_fmu(c, version, tmp / rel)
                 files[rel] = (tmp / rel).read_bytes()
         manifest = {
-            "generator": f"teleop-fmi modelgen {__version__}",
+            "generator": f"{GENERATOR} {__version__}",
             **(manifest_head or {}),
             "fmi": fmi,
             "outputs": {rel: _sha256(data) for rel, data in sorted(files.items())},
         }
-        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        if out.exists():
-            shutil.rmtree(out)
-        tmp.rename(out)
+        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+        replace_folder(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -99,7 +96,7 @@ def generate(
         raise ValueError("fmi must be '2', '3' or 'both'")
     robot_path = Path(robot_path)
     robot = load_robot(robot_path)
-    out = Path(out_dir) if out_dir is not None else Path("generated") / robot.name
+    out = check_output_folder(out_dir if out_dir is not None else Path("generated") / robot.name)
     versions = [2, 3] if fmi == "both" else [int(fmi)]
     steps = 2 + len(versions)
     say(f"[1/{steps}] deriving {robot.name} ({robot.dof} joints)")
@@ -134,6 +131,7 @@ def generate_teleop(
     canonical ``resources/force_table.csv`` shipped in the FMU (covered by the FMU's own hash)."""
     if fmi not in ("2", "3", "both"):
         raise ValueError("fmi must be '2', '3' or 'both'")
+    out = check_output_folder(out_dir)
     steps = 2 if fmi == "both" else 1
     head = {}
     table = None
@@ -142,4 +140,4 @@ def generate_teleop(
         table = parse_force_table(data, str(operator_table))
         head = {"operator_table": {"path": Path(operator_table).name, "sha256": _sha256(data)}}
     components = teleop_components(table)
-    return _write_bundle(Path(out_dir), components, fmi, progress or (lambda _msg: None), 1, steps, None, head)
+    return _write_bundle(out, components, fmi, progress or (lambda _msg: None), 1, steps, None, head)

@@ -16,7 +16,7 @@ from conftest import ROOT
 PACKAGES = ("modelgen", "cosim")
 # modelgen's stages, each importing only the ones before it (ground: errors, package)
 MODELGEN_LAYERS = (
-    ("modelgen.errors", "modelgen.package"),
+    ("modelgen.errors", "modelgen.package", "modelgen.output"),
     ("modelgen.spec",),
     ("modelgen.derivation",),
     ("modelgen.evaluation",),
