@@ -7,8 +7,13 @@ ROBOT  ?= examples/robots/planar2.yaml
 TELEOP := generated/teleop
 COSIM  := generated/cosim
 WORKERS ?= auto
+CONTROLLER ?= slotine_li
+TARGET ?= host
+PRECISION ?= $(if $(filter cortex-m4f,$(TARGET)),single,double)
+EXPORT_LIB := $(if $(filter teleop_%,$(CONTROLLER)),,$(basename $(notdir $(ROBOT)))_)$(CONTROLLER)
+EXPORT := generated/export/$(EXPORT_LIB)-$(TARGET)-$(PRECISION)
 
-.PHONY: demo test test-slow lint bench generate teleop-fmus cosim dist clean
+.PHONY: demo test test-slow lint bench bench-export generate teleop-fmus cosim export dist clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -62,6 +67,18 @@ teleop-fmus: $(STAMP)
 cosim: teleop-fmus $(STAMP)
 	$(BIN)/modelgen generate examples/robots/planar2.yaml --quiet
 	$(BIN)/cosim report --systems examples/systems --out $(COSIM)
+
+## export: CONTROLLER (default slotine_li; of ROBOT unless a teleop_* law) as standalone C code for TARGET
+##         (host, aarch64-linux or cortex-m4f) and PRECISION (double, single) into generated/export/,
+##         then build it and run its test program there (natively, under qemu-aarch64, on QEMU's M4 board)
+export: $(STAMP)
+	$(BIN)/modelgen export $(CONTROLLER) $(if $(filter teleop_%,$(CONTROLLER)),,--robot $(ROBOT)) \
+		--target $(TARGET) --precision $(PRECISION) --out $(EXPORT)
+	$(MAKE) -C $(EXPORT) test
+
+## bench-export: every controller on every target: code size, RAM, stack, ns per step, worst deviation
+bench-export: $(STAMP)
+	$(BIN)/python bench/export.py
 
 ## dist: the wheel and the sdist into dist/
 dist: $(STAMP)

@@ -1,5 +1,5 @@
 """Export every controller for every target and print a table: code size, RAM, stack, ns per step on the host,
-instructions per step on the emulated Cortex-M4, worst deviation from the controller FMU.
+worst deviation from the controller FMU (no timing for the emulated targets: QEMU is not cycle-accurate).
 
     python bench/export.py [CONTROLLER ...] [--robot examples/robots/planar2.yaml]
 

@@ -26,15 +26,19 @@ def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str | None 
     files = dynamics_files(prefix, model_functions(model, prefix=prefix))
     num = numeric(model)
     Y = model.lumped_Y if model.lumped_Y is not None else model.Y_std_compact
-    harness = environment().get_template("bench/main.c.j2").render(
-        robot=model.robot.name,
-        prefix=prefix,
-        n=model.n,
-        n_theta_std=len(model.theta_std),
-        n_regressor=Y.cols,
-        n_geo=max(len(model.geometry_symbols), 1),
-        theta=[repr(float(x)) for x in num.theta_std()],
-        geo=[repr(float(x)) for x in num.geometry()] or ["0.0"],
+    harness = (
+        environment()
+        .get_template("bench/main.c.j2")
+        .render(
+            robot=model.robot.name,
+            prefix=prefix,
+            n=model.n,
+            n_theta_std=len(model.theta_std),
+            n_regressor=Y.cols,
+            n_geo=max(len(model.geometry_symbols), 1),
+            theta=[repr(float(x)) for x in num.theta_std()],
+            geo=[repr(float(x)) for x in num.geometry()] or ["0.0"],
+        )
     )
     with tempfile.TemporaryDirectory(prefix="modelgen-bench-") as tmp:
         d = Path(tmp)

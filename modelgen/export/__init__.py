@@ -9,6 +9,8 @@ builds it and runs it on the target: natively, under qemu-aarch64 or on QEMU's C
 
 from __future__ import annotations
 
+import hashlib
+import json
 import re
 import shutil
 import subprocess
@@ -23,6 +25,7 @@ from ..errors import InputError
 from ..fmu.build import RUNTIME_ALWAYS
 from ..fmu.component import Component
 from ..fmu.robot_models import RobotModels
+from ..output import GENERATOR, MANIFEST, check_output_folder, replace_folder, staging_folder
 from ..package import __version__, environment, read_template_file
 from ..spec.load import load_robot
 from .registry import CONTROLLERS, MANIPULATOR, TRAJECTORIES, component_of, needs_robot
@@ -186,6 +189,8 @@ def export_controller(
 ) -> Export:
     """Export controller ``name`` (one of :data:`~.registry.CONTROLLERS`) for ``target`` into ``out``."""
     check_choices(name, target, precision)
+    if out is not None:
+        check_output_folder(out)  # before the closed loop is co-simulated
     recorded = prepare(name, robot, progress)
     return write_export(recorded, target, precision, out, progress)
 
@@ -232,23 +237,26 @@ def write_export(
     spec = TARGETS[target]
     name, component, vectors = recorded.name, recorded.component, recorded.vectors
     lib = component.model_identifier
-    folder = Path(out) if out is not None else Path("generated") / "export" / f"{lib}-{target}-{precision}"
+    default = Path("generated") / "export" / f"{lib}-{target}-{precision}"
+    folder = check_output_folder(out if out is not None else default)
     files = _files(name, component, vectors, spec, precision)
     files["README.md"] = (
         environment()
         .get_template("export/README.md.j2")
         .render(**_readme_context(name, component, vectors, spec, precision, files))
     )
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+    manifest = {
+        "generator": f"{GENERATOR} {__version__}",
+        "export": {"controller": name, "library": lib, "target": target, "precision": precision},
+        "outputs": {rel: hashlib.sha256(text.encode()).hexdigest() for rel, text in sorted(files.items())},
+    }
+    files[MANIFEST] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
+    tmp = staging_folder(folder)
     try:
         for rel, text in sorted(files.items()):
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
             (tmp / rel).write_text(text)
-        tmp.chmod(0o755)
-        if folder.exists():
-            shutil.rmtree(folder)
-        tmp.rename(folder)
+        replace_folder(tmp, folder)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -281,6 +289,7 @@ def _files(name: str, component: Component, vectors: Vectors, target: Target, pr
     scale = np.maximum(np.abs(vectors.outputs).max(axis=0), 1e-9)
     context = {
         "name": lib,
+        "robot_prefix": lib[: len(lib) - len(name)],
         "loop": vectors.loop,
         "n_vectors": len(vectors.outputs),
         "step": _literal(vectors.step),
@@ -307,6 +316,7 @@ def _files(name: str, component: Component, vectors: Vectors, target: Target, pr
     test_program = f"test_{lib}{target.executable}"
     common = {
         "name": lib,
+        "robot_prefix": lib[: len(lib) - len(name)],
         "target": target,
         "precision": precision,
         "version": __version__,
@@ -353,15 +363,15 @@ def _readme_context(
             out.append({"member": shown, "start": start, "description": v.description, "unit": v.unit})
         return out
 
-    support = []
-    for f in sorted(files):
-        if "/" in f or f in (f"{lib}.h", f"{lib}.c") or not f.endswith((".c", ".h")):
-            continue
-        stem = f.rsplit(".", 1)[0]
-        what = _RUNTIME_TEXT.get(f, _RUNTIME_TEXT.get(stem, "the robot's model functions (D, phi, h, Y)"))
-        support.append((f, what))
+    support = []  # (files shown, what): a header and its source on one row
+    stems = sorted({f.rsplit(".", 1)[0] for f in files if "/" not in f and f.endswith((".c", ".h"))} - {lib})
+    for stem in stems:
+        shown = ", ".join(f"`{stem}{ext}`" for ext in (".h", ".c") if f"{stem}{ext}" in files)
+        what = _RUNTIME_TEXT.get(f"{stem}.h", _RUNTIME_TEXT.get(stem, "the robot's model functions (D, phi, h, Y)"))
+        support.append((shown, what))
     return {
         "name": lib,
+        "robot_prefix": lib[: len(lib) - len(name)],
         "title": component.description,
         "version": __version__,
         "target": target,

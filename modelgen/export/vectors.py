@@ -120,7 +120,10 @@ def record(name: str, component: Component, models: RobotModels | None) -> Vecto
     table = builders(models)
     inputs = [v.name for v in component.variables if v.causality == "input"]
     outputs = [v.name for v in component.variables if v.causality == "output"]
-    system["record"] = sorted(set(system.get("record", []) or []) | {f"{who}.{o}" for o in outputs})
+    # the controller's own inputs, read back from its FMU: inside an algebraic loop (the four-channel
+    # scenario) the sources' outputs move on by the loop tolerance after the controller was evaluated
+    mine = {f"{who}.{v}" for v in inputs + outputs}
+    system["record"] = sorted(set(system.get("record", []) or []) | mine)
     with tempfile.TemporaryDirectory(prefix="modelgen-export-") as tmp:
         folder = Path(tmp)
         for comp in system["components"].values():
@@ -137,13 +140,12 @@ def record(name: str, component: Component, models: RobotModels | None) -> Vecto
         data = np.load(folder / "out" / f"{system['name']}.npz")
         names = [str(n) for n in data["names"]]
         values = np.asarray(data["values"], dtype=float)
-    fed = {dst.split(".", 1)[1]: src for src, dst in system.get("connections", []) if dst.split(".", 1)[0] == who}
 
-    def column(full: str) -> np.ndarray:
-        return values[:, names.index(full)]
+    def column(var: str) -> np.ndarray:
+        return values[:, names.index(f"{who}.{var}")]
 
-    u = np.column_stack([column(fed[i]) if i in fed else np.zeros(len(values)) for i in inputs]) if inputs else None
-    y = np.column_stack([column(f"{who}.{o}") for o in outputs])
+    u = np.column_stack([column(i) for i in inputs]) if inputs else None
+    y = np.column_stack([column(o) for o in outputs])
     parameters = {str(k): float(v) for k, v in (system["components"][who].get("parameters") or {}).items()}
     return Vectors(
         step=float(system["step"]),

@@ -105,6 +105,7 @@ class Actuator:
         """B̄_k = (B_m + K_b K_m / R) / r² (Eq. 50, joint side of Eq. 45)."""
         return (self.Bm + self.Kb * self.Km / self.R) / self.r**2
 
+
 @dataclass(frozen=True)
 class Joint:
     """One joint and the link it moves (see the module docstring)."""
