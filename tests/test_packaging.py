@@ -5,6 +5,7 @@ lookups of templates or data), and building prints no deprecation warning."""
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tarfile
@@ -104,3 +105,13 @@ def test_commands_work_from_any_folder(installed, tmp_path):
     assert "teleop_a_adaptive" in packaged
     report = run("cosim", "report", "--only", "planar2_slotine_li", "--out", "report").stdout
     assert (work / "report" / "report.md").is_file(), report
+    # an export from the installed package (templates/export and the M4 board files are package data)
+    targets = ["host"] + (
+        ["cortex-m4f"] if shutil.which("arm-none-eabi-gcc") and shutil.which("qemu-system-arm") else []
+    )
+    for target in targets:
+        run("modelgen", "export", "slotine_li", "--robot", robot, "--target", target, "--quiet")
+        precision = "single" if target == "cortex-m4f" else "double"
+        made = work / "generated" / "export" / f"planar2_slotine_li-{target}-{precision}"
+        test = _run(["make", "-C", str(made), "test"], work, env).stdout
+        assert f"PASS planar2_slotine_li ({precision})" in test, test
