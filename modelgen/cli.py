@@ -90,6 +90,19 @@ def _parser() -> argparse.ArgumentParser:
     robot_args(bench)
     bench.add_argument("--json", action="store_true", help='print {"robot": ..., "ns_per_call": {...}}')
     bench.add_argument("--cflags", default="-O2", help="compiler flags (default -O2)")
+    lin = sub.add_parser(
+        "linearize",
+        help="the robot at an operating point and its linearisation there (CasADi), as JSON",
+        description="D, C, phi, d phi/dq, J, Bbar and the motor constants at (q, qd), and A = df/dx, B = df/du of "
+        "the forward dynamics x' = f(x, u) (x = [q; qd], u = joint torques; B_voltage for armature voltages) by "
+        "CasADi's algorithmic differentiation; u defaults to the torque that holds the state.  Parameters are "
+        "those of the robot's FMUs (every inertial and motor number by name, e.g. shoulder_r).",
+    )
+    robot_args(lin)
+    lin.add_argument("--q", nargs="+", type=float, required=True, metavar="Q", help="joint positions (one per joint)")
+    lin.add_argument("--qd", nargs="+", type=float, metavar="QD", help="joint velocities (default 0)")
+    lin.add_argument("--tau", nargs="+", type=float, metavar="U", help="joint torques (default: holding torque)")
+    lin.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a parameter value (repeatable)")
     exp = sub.add_parser(
         "export",
         help="export a controller's C code as a standalone library for a target, with its test vectors",
@@ -129,6 +142,30 @@ def _examples(dest: str | None) -> int:
     return 0
 
 
+def _linearize(args: argparse.Namespace, robot) -> int:
+    from .evaluation.linearize import operating_point
+    from .spec.parametrize import parametrize
+
+    n = robot.dof
+    for flag in ("q", "qd", "tau"):
+        values = getattr(args, flag)
+        if values is not None and len(values) != n:
+            raise InputError(args.robot, f"--{flag}", f"{n} numbers (one per joint of {robot.name})", str(len(values)))
+    model = derive(parametrize(robot))
+    overrides = {}
+    for item in args.set:
+        name, sep, value = item.partition("=")
+        if not sep or name not in model.robot.parameters:
+            known = ", ".join(list(model.robot.parameters)[:6])
+            raise InputError(args.robot, "--set", f"NAME=VALUE with a parameter of {robot.name} ({known}, ...)", item)
+        try:
+            overrides[name] = float(value)
+        except ValueError:
+            raise InputError(args.robot, f"--set {name}", "a number", value) from None
+    print(json.dumps(operating_point(model, args.q, args.qd, args.tau, overrides), indent=1))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``modelgen`` console script."""
     args = _parser().parse_args(argv)
@@ -156,6 +193,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             generate(args.robot, args.out, args.fmi, progress=None if args.quiet else print)
             return 0
         robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
+        if args.command == "linearize":
+            return _linearize(args, robot)
         model = derive(robot)
         if args.command == "bench":
             from .bench import bench_model

@@ -29,6 +29,7 @@ from .emit.model_functions import dynamics_files
 from .evaluation.checks import ModelCheckError, run_checks
 from .fmu.build import build_fmu
 from .fmu.controllers import LAWS, STRUCTURES, controller_component
+from .fmu.joint_pd import joint_pd_component
 from .fmu.plant import plant_component
 from .fmu.robot_models import RobotModels
 from .fmu.teleop import teleop_components
@@ -107,6 +108,8 @@ def generate(
     say(f"[2/{steps}] emitting C model functions and components")
     models = RobotModels.derive(robot, model)
     components = [plant_component(models)]
+    if robot.has_actuators:  # driven by armature voltages, and the motor-angle PD of Eq. (47)
+        components += [plant_component(models, voltage=True), joint_pd_component(models)]
     for law in LAWS:
         for structure in STRUCTURES if law == "robust_unmodeled" else ("eq27",):
             components.append(controller_component(models, law, structure))

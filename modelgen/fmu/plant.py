@@ -1,6 +1,7 @@
-"""The plant FMU of a robot: ``<robot>_plant`` (Eqs. 3, 5, 50).
+"""The plant FMUs of a robot: ``<robot>_plant`` (Eqs. 3, 5, 50) and, for a robot with a DC motor on every
+joint, ``<robot>_plant_voltage`` (Eqs. 45, 50: the armature voltages as inputs).
 
-Inputs ``tau[i]``; outputs ``q[i]``, ``qd[i]``, ``qdd[i]``, ``tau_applied[i]``;
+``<robot>_plant``: inputs ``tau[i]``; outputs ``q[i]``, ``qd[i]``, ``qdd[i]``, ``tau_applied[i]``;
 parameters: every named parameter of the robot file and every numeric
 inertial/actuator field (as ``<link>_mass``, ``<link>_com_x``, …,
 ``<joint>_Jm`` …), the initial state ``q0[i]``, ``qd0[i]``, the RK4 step
@@ -8,6 +9,11 @@ inertial/actuator field (as ``<link>_mass``, ``<link>_com_x``, …,
 ``h3_time_constant`` (first-order actuator lag H3, ‖H3‖∞ = h3_gain) and
 ``h1_gain``, ``h1_time_constant`` (H1 acting on q̇).  Time-varying
 parameters follow the profile of the robot file (fixed at generation).
+
+``<robot>_plant_voltage``: inputs ``V_a[i]`` (armature voltage); the commanded joint torque is
+u_k = K_mk/(r_k R_k) V_ak of Eq. (50) (the back-emf is the K_bk K_mk/R_k part of B̄, the inductance
+neglected); outputs besides those of the torque plant the motor angle ``theta_m[i]`` = q_k/r_k and
+velocity ``thetad_m[i]`` (q = r θ_m) and the armature current ``i_a[i]`` = (V_ak − K_bk θ̇_mk)/R_k.
 
 Outputs at a communication point are those of the state reached with the
 input held over the step, so no output depends directly on an input.
@@ -59,10 +65,13 @@ def _joint_units(robot: RobotSpec, i: int) -> tuple[str, str, str, str]:
     return "rad", "rad/s", "rad/s2", "N.m"
 
 
-def plant_component(models: RobotModels) -> Component:
-    """Build the plant :class:`Component` of a robot from its derived models."""
+def plant_component(models: RobotModels, voltage: bool = False) -> Component:
+    """Build the plant :class:`Component` of a robot from its derived models; ``voltage``: the armature-voltage
+    variant ``<robot>_plant_voltage`` (every joint needs an actuator)."""
     robot, model = models.robot, models.parametrized
     robot_p = model.robot
+    if voltage and not robot.has_actuators:
+        raise ValueError(f"{robot.name}: a voltage-driven plant needs a DC motor (actuator) on every joint")
     n = model.n
     params = list(robot_p.parameters.values())
     index = {p.symbol: k for k, p in enumerate(params)}
@@ -70,9 +79,12 @@ def plant_component(models: RobotModels) -> Component:
     rates = model.parameter_rates
     names.update({rates[s]: f"pd[{index[s]}]" for s in rates})
     robot_id = robot.name
+    title = f"Plant of {robot.name}: rigid-body dynamics (Eqs. 3, 50) with unmodeled terms (Eq. 5)"
+    if voltage:
+        title = f"Plant of {robot.name} driven by the armature voltages of its DC motors (Eqs. 45, 50; Eq. 5)"
     b = ComponentBuilder(
-        f"{robot_id}_plant",
-        f"Plant of {robot.name}: rigid-body dynamics (Eqs. 3, 50) with unmodeled terms (Eq. 5)",
+        f"{robot_id}_plant_voltage" if voltage else f"{robot_id}_plant",
+        title,
         "models/manipulator/plant.c.j2",
         robot.source,
     )
@@ -93,8 +105,11 @@ def plant_component(models: RobotModels) -> Component:
     b.parameter("h3_gain", 0.0, "", "share of the first-order actuator lag H3 (0 = ideal actuator, 1 = full lag)")
     b.parameter("h3_time_constant", 0.05, "s", "time constant of the actuator lag H3")
     for i in range(n):
-        text = f"commanded joint torque/force u of joint {robot.joints[i].name}"
-        b.input(f"tau[{i + 1}]", _joint_units(robot, i)[3], text)
+        if voltage:
+            b.input(f"V_a[{i + 1}]", "V", f"armature voltage of the motor of joint {robot.joints[i].name}")
+        else:
+            text = f"commanded joint torque/force u of joint {robot.joints[i].name}"
+            b.input(f"tau[{i + 1}]", _joint_units(robot, i)[3], text)
     for label, unit_index, text in (
         ("q", 0, "position"),
         ("qd", 1, "velocity"),
@@ -104,6 +119,18 @@ def plant_component(models: RobotModels) -> Component:
         for i in range(n):
             unit = _joint_units(robot, i)[unit_index]
             b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {robot.joints[i].name}")
+    motors = []
+    if voltage:
+        for label, unit, text in (
+            ("theta_m", "rad", "motor angle theta_m = q/r"),
+            ("thetad_m", "rad/s", "motor velocity"),
+            ("i_a", "A", "armature current (V_a - K_b thetad_m)/R"),
+        ):
+            for i in range(n):
+                b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {robot.joints[i].name}")
+        for joint in robot_p.joints:
+            a = joint.actuator
+            motors.append({key: c_expr(sp.sympify(getattr(a, key)), names) for key in ("Km", "Kb", "R", "r")})
     b.member("x", "x", 4 * n, "state: q, qd, lag state x3, H1 state x1")
     checks = [
         {"name": joint.inertial.mass.name, "index": index[joint.inertial.mass]}
@@ -123,6 +150,8 @@ def plant_component(models: RobotModels) -> Component:
         "J": [c_expr(sp.sympify(e), names) for e in model.J.diagonal()],
         "B": [c_expr(sp.sympify(e), names) for e in model.B_bar.diagonal()],
         "param_checks": checks,
+        "voltage": voltage,
+        "motors": motors,
     }
     extra = dynamics_files(robot_id, {k: models.parametrized_functions[k] for k in ("D", "h")})
     return b.build(context, runtime=("rt_linalg", "rt_ode"), extra_sources=extra, outputs_follow_inputs=False)

@@ -1,0 +1,78 @@
+"""The independent-joint PD controller on motor angles of a DC-motor-driven robot: ``<robot>_pd_motor`` (Eq. 47).
+
+    V_ak = K_pk (θ_dk − θ_mk) − K_dk θ̇_mk                                                   (Eq. 47)
+
+Inputs ``theta_d[k]`` (the motor-angle set point θ_d = q_d / r), ``theta_m[k]``, ``thetad_m[k]`` (the motor
+angle and velocity, outputs of ``<robot>_plant_voltage``); outputs ``V_a[k]`` and the error ``e[k]`` =
+θ_dk − θ_mk (the ERRATA's convention for Eq. 49).  Each joint closes the SISO loop of Eq. (45),
+J_eff θ̈_m + B_eff θ̇_m = K̄ V_a − r d̄, with characteristic polynomial Ω(s) = J_eff s² + (B_eff + K̄ K_d) s + K̄ K_p
+(Eq. 48).
+
+The default gains place the roots of Ω at −ω_n (double, critically damped, ω_n = ``DEFAULT_BANDWIDTH``) for the
+robot at q = 0: K_p = J_eff ω_n² / K̄, K_d = max(0, 2 J_eff ω_n − B_eff) / K̄ with J_eff = J_m + r² d_kk(0),
+B_eff = B_m + K_b K_m / R, K̄ = K_m / R.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+from ..evaluation.numeric import numeric
+from .component import Component, ComponentBuilder
+from .robot_models import RobotModels
+
+MOTOR_KEYS = ("Jm", "Bm", "Kb", "Km", "R", "r")
+#: ω_n [rad/s] of the default gains (both roots of Eq. 48 at −ω_n at q = 0)
+DEFAULT_BANDWIDTH = 20.0
+
+
+def default_gains(models: RobotModels, bandwidth: float = DEFAULT_BANDWIDTH) -> tuple[np.ndarray, np.ndarray]:
+    """(K_p, K_d) per joint placing both roots of Ω_k(s) (Eq. 48) at −``bandwidth`` for the robot at q = 0."""
+    robot = models.robot
+    d = np.diag(numeric(models.model).D(np.zeros(robot.dof)))
+    values = {k: sp.Float(v) for k, v in robot.nominal_values(0.0).items()}
+    kp, kd = [], []
+    for k, joint in enumerate(robot.joints):
+        a = joint.actuator
+        Jm, Bm, Kb, Km, R, r = (float(sp.sympify(getattr(a, key)).xreplace(values)) for key in MOTOR_KEYS)
+        J_eff, B_eff, K_bar = Jm + r**2 * d[k], Bm + Kb * Km / R, Km / R
+        kp.append(J_eff * bandwidth**2 / K_bar)
+        kd.append(max(0.0, 2.0 * J_eff * bandwidth - B_eff) / K_bar)
+    return np.array(kp), np.array(kd)
+
+
+def joint_pd_component(models: RobotModels) -> Component:
+    """The :class:`Component` ``<robot>_pd_motor`` of a robot with a DC motor on every joint."""
+    robot = models.robot
+    if not robot.has_actuators:
+        raise ValueError(f"{robot.name}: the motor-angle PD needs a DC motor (actuator) on every joint")
+    n = robot.dof
+    b = ComponentBuilder(
+        f"{robot.name}_pd_motor",
+        f"Independent-joint PD control on the motor angles of {robot.name} (Eq. 47)",
+        "models/manipulator/pd_motor.c.j2",
+        robot.source,
+        "independent-joint PD control on motor angles (Eq. 47)",
+    )
+    kp, kd = default_gains(models)
+    for k in range(n):
+        name = robot.joints[k].name
+        b.parameter(f"Kp[{k + 1}]", float(kp[k]), "V/rad", f"proportional gain K_p of joint {name} (Eq. 47)")
+    for k in range(n):
+        name = robot.joints[k].name
+        b.parameter(f"Kd[{k + 1}]", float(kd[k]), "V.s/rad", f"derivative gain K_d of joint {name} (Eq. 47)")
+    for label, unit, text in (
+        ("theta_d", "rad", "motor-angle set point theta_d = q_d / r"),
+        ("theta_m", "rad", "motor angle"),
+        ("thetad_m", "rad/s", "motor velocity"),
+    ):
+        for k in range(n):
+            b.input(f"{label}[{k + 1}]", unit, f"{text}, joint {robot.joints[k].name}")
+    inputs = b.inputs
+    for k in range(n):
+        b.output(f"V_a[{k + 1}]", "V", f"armature voltage, joint {robot.joints[k].name}", depends_on=inputs)
+    for k in range(n):
+        deps = (f"theta_d[{k + 1}]", f"theta_m[{k + 1}]")
+        b.output(f"e[{k + 1}]", "rad", f"error theta_d - theta_m, joint {robot.joints[k].name}", depends_on=deps)
+    return b.build({"n": n}, precision_generic=True)
