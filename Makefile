@@ -13,7 +13,7 @@ PRECISION ?= $(if $(filter cortex-m4f,$(TARGET)),single,double)
 EXPORT_LIB := $(if $(filter teleop_%,$(CONTROLLER)),,$(basename $(notdir $(ROBOT)))_)$(CONTROLLER)
 EXPORT := generated/export/$(EXPORT_LIB)-$(TARGET)-$(PRECISION)
 
-.PHONY: demo test test-slow lint bench bench-export generate teleop-fmus cosim export dist clean
+.PHONY: demo test test-slow lint bench bench-export generate teleop-fmus cosim check check-fmus export dist clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -67,6 +67,21 @@ teleop-fmus: $(STAMP)
 cosim: teleop-fmus $(STAMP)
 	$(BIN)/modelgen generate examples/robots/planar2.yaml --quiet
 	$(BIN)/cosim report --systems examples/systems --out $(COSIM)
+
+## check-fmus: the FMUs `cosim check` co-simulates: the teleoperator FMUs and those of the robots it uses
+##             (rebuilt when a robot file, a template or modelgen changed)
+CHECK_ROBOTS := planar2 planar2_motors puma560_motors
+MODELGEN_SOURCES := $(shell find modelgen templates -type f \( -name '*.py' -o -name '*.j2' -o -name '*.c' -o -name '*.h' -o -name '*.ld' \))
+generated/%/manifest.json: examples/robots/%.yaml $(MODELGEN_SOURCES) $(STAMP)
+	$(BIN)/modelgen generate $< --quiet
+generated/teleop/manifest.json: $(MODELGEN_SOURCES) $(STAMP)
+	$(BIN)/modelgen generate-teleop --fmi 2 --out $(TELEOP) --quiet
+check-fmus: generated/teleop/manifest.json $(foreach r,$(CHECK_ROBOTS),generated/$(r)/manifest.json)
+
+## check: every verification check (`cosim check`): co-simulations judged by linear theory and the paper's
+##        claims, one line each; generated/check/check.md with the figures; exit 1 if one fails
+check: check-fmus $(STAMP)
+	$(BIN)/cosim check --out generated/check
 
 ## export: CONTROLLER (default slotine_li; of ROBOT unless a teleop_* law) as standalone C code for TARGET
 ##         (host, aarch64-linux or cortex-m4f) and PRECISION (double, single) into generated/export/,

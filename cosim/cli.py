@@ -7,7 +7,9 @@
 * ``cosim plot RESULT [--out PNG]``: a PNG of a result (``.csv`` or ``.npz`` from ``cosim run``),
   default ``RESULT`` with the suffix ``.png``;
 * ``cosim report [--systems DIR] [--out DIR] [--only NAME ...]``: runs every scenario of DIR
-  (default ``examples/systems``) whose FMUs exist and writes results, plots and ``report.md``.
+  (default ``examples/systems``) whose FMUs exist and writes results, plots and ``report.md``;
+* ``cosim check [--only NAME ...] [--quick] [--fmus DIR] [--robots DIR] [--out DIR]``: the verification checks
+  (:mod:`cosim.verify`): one line per check, ``DIR/check.md`` with figures; exit 1 if one fails.
 
 Exit status 0 on success, 1 if an FMU failed (or a scenario of the report failed, or one asked for
 with ``--only`` was skipped), 2 for bad input (one line on stderr: file, field, expectation).
@@ -63,7 +65,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--only", action="append", default=[], metavar="NAME", help="only this scenario (file stem or system name)"
     )
     rep_p.add_argument("--no-plot", action="store_true", help="no PNG plots")
+    chk_p = sub.add_parser(
+        "check",
+        help="judge co-simulations by linear theory and the paper's claims: one line per check",
+        description="Run the verification checks (cosim.verify): each co-simulates, computes the prediction "
+        "(python-control, the modelgen model, closed forms) and compares.  Prints one line per check "
+        "(PASS/FAIL, measured, predicted, tolerance), writes OUT/check.md with figures; exit status 1 if a "
+        "check fails.",
+    )
+    chk_p.add_argument("--only", action="append", default=[], metavar="NAME", help="only this group (repeatable)")
+    chk_p.add_argument("--quick", action="store_true", help="the fast subset (fewer frequencies, shorter runs)")
+    chk_p.add_argument("--fmus", default="generated", help="folder of the built FMUs (default generated)")
+    chk_p.add_argument("--out", default="generated/check", help="report folder (default generated/check)")
+    chk_p.add_argument(
+        "--robots", default="examples/robots", help="folder of the robot files (default examples/robots)"
+    )
+    chk_p.add_argument("--no-figures", action="store_true", help="no PNG figures")
+    chk_p.add_argument("--list", action="store_true", help="list the groups and exit")
     args = parser.parse_args(argv)
+    if args.command == "check":
+        return _check(args)
     if args.command == "plot":
         return _plot(args)
     if args.command == "report":
@@ -159,7 +180,7 @@ def _os_error(exc: OSError, default: str | None) -> str:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from .analysis.report import ReportError, write_report
+    from .verify.scenario_report import ReportError, write_report
 
     try:
         path, outcomes = write_report(args.systems, args.out, args.only, progress=print, plot=not args.no_plot)
@@ -175,6 +196,44 @@ def _report(args: argparse.Namespace) -> int:
         print(f"cosim: error: scenario(s) not run: {', '.join(failed)} (see {path})", file=sys.stderr)
         return 1
     return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .verify import CheckSetupError, Context, run_checks, select
+    from .verify.report import write_check_report
+
+    try:
+        if args.list:
+            for g in select(args.only, args.quick):
+                print(f"{g.name:<32} {'quick' if g.quick else 'full ':<6} {g.title}")
+            return 0
+        out = Path(args.out)
+        ctx = Context(Path(args.fmus), None if args.no_figures else out, args.quick, Path(args.robots))
+
+        def show(result) -> None:
+            for c in result.checks:
+                print(c.line(), flush=True)
+            if result.error:
+                print(f"FAIL {result.group.name}: the group did not run: {result.error}", flush=True)
+            failed = sum(1 for c in result.checks if not c.passed) + (1 if result.error else 0)
+            print(
+                f"-- {result.group.name}: {len(result.checks)} checks, {failed} failed, {result.seconds:.1f} s",
+                flush=True,
+            )
+
+        results = run_checks(ctx, args.only, progress=show)
+        path = write_check_report(results, out)
+    except CheckSetupError as exc:
+        print(f"cosim: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
+        return 2
+    checks = [c for r in results for c in r.checks]
+    failed = sum(1 for c in checks if not c.passed) + sum(1 for r in results if r.error)
+    seconds = sum(r.seconds for r in results)
+    print(f"{len(checks)} checks, {failed} failed, {seconds:.0f} s -> {path}")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

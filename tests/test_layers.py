@@ -31,6 +31,7 @@ COSIM_LAYERS = (
     ("cosim.ssp", "cosim.master"),
     ("cosim.load", "cosim.results", "cosim"),
     ("cosim.analysis",),
+    ("cosim.verify",),
     ("cosim.cli", "cosim.__main__"),
 )
 

@@ -1,0 +1,28 @@
+"""Systems of the checks, written as in a system file but built in memory (FMUs relative to the FMU folder)."""
+
+from __future__ import annotations
+
+from ..master import Result, run
+from ..system import System, parse_system
+from .check import Context
+
+
+def build(
+    ctx: Context,
+    name: str,
+    components: dict[str, dict],
+    connections: list[list[str]],
+    step: float,
+    stop_time: float,
+    **options: object,
+) -> System:
+    """A :class:`System` as ``cosim run`` would read it from YAML; ``components[c]["fmu"]`` is relative to
+    ``ctx.fmus`` (e.g. ``teleop/teleop_master.fmu``); ``options``: loop_iterations, record, algorithm, …"""
+    doc = {"name": name, "step": step, "stop_time": stop_time, "components": components, "connections": connections}
+    doc.update(options)
+    return parse_system(doc, f"<check {name}>", ctx.fmus)
+
+
+def simulate(ctx: Context, *args: object, **kwargs: object) -> Result:
+    """:func:`build` then :func:`cosim.run`."""
+    return run(build(ctx, *args, **kwargs))
