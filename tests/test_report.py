@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import yaml
 
-from cosim.analysis.report import leading_comment, write_report
 from cosim.cli import main
 from cosim.system import SystemError_, parse_system
+from cosim.verify.scenario_report import leading_comment, write_report
 from modelgen.fmu.build import build_fmu
 from modelgen.fmu.teleop import environment_component, human_operator_component, slave_component
 from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component

@@ -3,8 +3,8 @@
 Linear analyses with python-control (:mod:`.linear`: PD joint loop of Eqs. 48–49, impedances,
 the hybrid matrix H of Eq. 68, transmitted impedance, Lawrence and force designs, delay
 margins, delayed characteristic roots, wave-variable loop), the transparency metrics of
-Definitions 2–5 (:mod:`.metrics`), the plots of results (:mod:`.plot`, matplotlib, imported on
-use) and the report over the shipped scenarios (:mod:`.report`).  The linear analyses are
+Definitions 2–5 (:mod:`.metrics`) and the plots of results (:mod:`.plot`, matplotlib, imported on
+use); the report over the shipped scenarios is :mod:`cosim.verify.scenario_report`.  The linear analyses are
 re-exported here: ``from cosim.analysis import hybrid_matrix``.
 """
 

@@ -12,11 +12,12 @@ by file name:
   F_e, v_m and v_s are recorded (max |F_h − F_e|; max |v_s − v_m| over the first and the last
   10 % of the run; the windowed mean squares of Eq. 67 over ten windows of 10 % each), the
   tracking error over the last 10 % when ``e`` (or q and q_d) is recorded, V(0) and V(T), the
-  final parameter estimates and the plot.
+  final parameter estimates, the plot, and the scenario's **claims** (:mod:`cosim.verify.scenarios`):
+  each predicted number, computed from the scenario's parameters, against the measured one, pass or fail.
 
 Every file is written atomically (temporary file, then rename).  A scenario that fails (bad file,
-FMU error) is reported as failed and makes the command exit with status 1, after the report is
-written.
+FMU error) or whose claims do not hold is reported as failed and makes the command exit with status 1,
+after the report is written.
 """
 
 from __future__ import annotations
@@ -31,11 +32,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ..analysis.metrics import transparency
 from ..load import load_system
 from ..master import CosimError, Result, run
 from ..results import atomic_write, column_of, write_csv, write_npz
 from ..system import System, SystemError_
-from .metrics import transparency
+from .check import Check
+from .scenarios import scenario_checks
 
 WINDOWS = 10  # Eq. (67) windows per run; "last 10 %" is the last window
 _INDEXED = re.compile(r"^(?P<base>[A-Za-z_]\w*?)(?P<index>\[\d+\])?$")
@@ -72,7 +75,7 @@ class Outcome:
 
     stem: str
     path: Path
-    status: str  # "ok" | "skipped" | "failed"
+    status: str  # "ok" | "skipped" | "failed" (a run that failed, or a claim that does not hold)
     note: str = ""
     description: str = ""
     system: System | None = None
@@ -83,6 +86,7 @@ class Outcome:
     tracking: list[TrackingRow] = field(default_factory=list)
     lyapunov: tuple[str, float, float] | None = None
     estimates: list[tuple[str, float]] = field(default_factory=list)
+    checks: list[Check] = field(default_factory=list)  # the scenario's claims
 
 
 class ReportError(ValueError):
@@ -201,7 +205,7 @@ def run_scenario(path: Path, out: Path, plot: bool = True) -> Outcome:
         "npz": write_npz(result, folder / f"{system.name}.npz"),
     }
     if plot and result.names:
-        from .plot import plot_result
+        from ..analysis.plot import plot_result
 
         title = system.name if system.name == stem else f"{stem}: {system.name}"
         files["png"] = plot_result(result, folder / f"{system.name}.png", title=title)
@@ -215,6 +219,14 @@ def run_scenario(path: Path, out: Path, plot: bool = True) -> Outcome:
     outcome.estimates = [
         (name, float(result.values[-1, k])) for k, name in enumerate(result.names) if "_hat" in name.split(".", 1)[-1]
     ]
+    try:
+        outcome.checks = scenario_checks(system, result)
+    except (CosimError, KeyError, ValueError) as exc:  # a claim that cannot be evaluated is a failed claim
+        outcome.status, outcome.note = "failed", f"its claims could not be evaluated: {type(exc).__name__}: {exc}"
+    failed = [c.name for c in outcome.checks if not c.passed]
+    if failed:
+        outcome.status, outcome.note = "failed", "claim(s) not met: " + ", ".join(failed)
+    outcome.total_time = _time.perf_counter() - start
     return outcome
 
 
@@ -226,6 +238,11 @@ def _unit(u: str) -> str:
     return f" {u}" if u else ""
 
 
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell (pipes escaped)."""
+    return text.replace("|", "\\|")
+
+
 def _link(target: Path, base: Path) -> str:
     return Path(os.path.relpath(target.resolve(), base.resolve())).as_posix()
 
@@ -234,9 +251,25 @@ def _section(o: Outcome, base: Path) -> list[str]:
     md = [f"## {o.stem}", "", f"Scenario file: [`{o.path.name}`]({_link(o.path, base)}) — **{o.status}**", ""]
     if o.description:
         md += [f"> {line}" if line else ">" for line in o.description.splitlines()] + [""]
-    if o.status != "ok":
+    if o.status != "ok" and o.result is None:
         md += [o.note.replace("\n", " "), ""]
         return md
+    if o.checks:
+        md += [
+            "Claims (predictions computed from the scenario's parameters):",
+            "",
+            "| | claim | measured | | predicted | tolerance | why this tolerance |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for c in o.checks:
+            unit = f" {c.unit}" if c.unit else ""
+            md.append(
+                f"| {'✅' if c.passed else '❌ FAIL'} | {_cell(c.claim)} | {c.measured:.4g}{unit} | "
+                f"{c.sign} | {c.predicted:.4g}{unit} | {c.tolerance:.3g} | {_cell(c.why)} |"
+            )
+        md.append("")
+    if o.note:
+        md += [f"**{o.note}**", ""]
     s, r = o.system, o.result
     assert s is not None and r is not None
     fmus = ", ".join(f"{c.name} (`{c.fmu.name}`)" for c in s.components.values())
@@ -298,15 +331,22 @@ def render(outcomes: Sequence[Outcome], base: Path, only: Sequence[str] = ()) ->
     """The Markdown text of the report (links relative to ``base``, the report's folder)."""
     md = ["# Co-simulation report", "", "Written by `cosim report`"]
     md[-1] += f" (only: {', '.join(only)})." if only else " (every scenario file)."
-    md += ["", "| scenario | status | FMUs | wall time [s] | real-time factor |", "|---|---|---|---|---|"]
+    md += [
+        "",
+        "| scenario | status | claims met | FMUs | wall time [s] | real-time factor |",
+        "|---|---|---|---|---|---|",
+    ]
     for o in outcomes:
-        if o.status == "ok" and o.system is not None and o.result is not None:
+        if o.system is not None and o.result is not None:
             rtf = o.system.stop_time / max(o.result.wall_time, 1e-9)
+            passed = sum(c.passed for c in o.checks)
+            claims = f"{passed}/{len(o.checks)}" if o.checks else "—"
             md.append(
-                f"| [{o.stem}](#{o.stem}) | ok | {len(o.system.components)} | {o.result.wall_time:.3f} | {rtf:.1f} |"
+                f"| [{o.stem}](#{o.stem}) | {o.status} | {claims} | {len(o.system.components)} | "
+                f"{o.result.wall_time:.3f} | {rtf:.1f} |"
             )
         else:
-            md.append(f"| [{o.stem}](#{o.stem}) | {o.status} | | | |")
+            md.append(f"| [{o.stem}](#{o.stem}) | {o.status} | | | | |")
     md.append("")
     for o in outcomes:
         md += _section(o, base)
@@ -347,9 +387,12 @@ def write_report(
         o = run_scenario(path, out, plot=plot)
         outcomes.append(o)
         if progress is not None:
-            if o.status == "ok" and o.result is not None and o.system is not None:
+            if o.result is not None and o.system is not None:
                 rtf = o.system.stop_time / max(o.result.wall_time, 1e-9)
-                progress(f"{o.stem}: ok, {o.result.wall_time:.2f} s wall ({rtf:.1f}x real time) -> {out / o.stem}")
+                passed = sum(c.passed for c in o.checks)
+                claims = f", claims {passed}/{len(o.checks)} met" if o.checks else ""
+                line = f"{o.stem}: {o.status}{claims}, {o.result.wall_time:.2f} s wall ({rtf:.1f}x real time)"
+                progress(line + f" -> {out / o.stem}" + (f": {o.note}" if o.note else ""))
             else:
                 progress(f"{o.stem}: {o.status}: {o.note}")
     report = out / "report.md"

@@ -1,6 +1,9 @@
 # The paper's two-link arm under Slotine-Li adaptive control (Eqs. 13-14) tracking
 # q_d = (0.5 sin t, 0.3 sin 2t), all three parts as FMUs.  Needs `make generate` first.
 name: planar2_slotine_li
+description: >-
+  The paper's two-link arm under Slotine-Li adaptive control (Eqs. 13-15) tracking q_d = (0.5 sin t, 0.3 sin
+  2t). Claims: V(T) - V(0) = -integral of s'K_D s (Eq. 15), estimates inside the ball of V(0).
 step: 0.001
 stop_time: 5.0
 algorithm: gauss-seidel
@@ -27,3 +30,7 @@ connections:
   - ["plant.qd[2]", "controller.qd[2]"]
   - ["controller.tau[1]", "plant.tau[1]"]
   - ["controller.tau[2]", "plant.tau[2]"]
+record: ["controller.e[1]", "controller.e[2]", "controller.s[1]", "controller.s[2]", "controller.V",
+         "controller.theta_hat[1]", "controller.theta_hat[2]", "controller.theta_hat[3]", "controller.theta_hat[4]",
+         "controller.theta_hat[5]", "controller.theta_hat[6]", "controller.theta_hat[7]", "controller.theta_hat[8]",
+         "controller.theta_hat[9]"]

@@ -9,6 +9,9 @@
 # (M_e/M_h)(theta_hat_1/M_s) = 1.04, tests/test_scenario_a.py).
 # Build the FMUs first: `make teleop-fmus` (= `modelgen generate-teleop --fmi 2` -> generated/teleop/*.fmu).
 name: teleop_a_adaptive
+description: >-
+  1-DOF teleoperation without delay, unknown constant environment, adaptive slave (Eq. 70) and the force design
+  (Eq. 72). Claims: F_h = F_e; V(T) - V(0) = -integral of (K_D + B) s^2; estimates bounded by V(0).
 step: 0.001
 stop_time: 10.0
 loop_iterations: 10

@@ -17,6 +17,10 @@
 # order).  Wall time 0.41 s for the 9 s (about 4.6 loop evaluations per step; 0.06 s with the explicit coupling).
 # Build the FMUs first: `make teleop-fmus` (= `modelgen generate-teleop --fmi 2` -> generated/teleop/*.fmu).
 name: teleop_b_jumping
+description: >-
+  1-DOF teleoperation, jumping environment (Eqs. 73-75), per-interval adaptive slave (Eqs. 76-81) and the force
+  design (Eq. 72). Claims: F_h = F_e; the controller's active interval is the environment's; V(T) - V(0) =
+  -integral of (K_D + B(t)) s^2 (Eq. 82).
 step: 0.001
 stop_time: 9.0
 loop_iterations: 10

@@ -24,6 +24,9 @@
 # Operator (sine, Eq. 60) -> master with the force design (Eq. 72, F_h = F_e) -> slave controller
 # -> slave (Eq. 57) -> smooth time-varying environment (Eq. 83: M_e = M0 + M1 sin(omega_M t), ...).
 name: teleop_c_disturbed
+description: >-
+  Design II for time-varying parameters with unknown disturbances (Eq. 90, Theorem 5) on a smooth time-varying
+  environment. Claim: F_h = F_e.
 step: 0.001
 stop_time: 10.0
 loop_iterations: 10

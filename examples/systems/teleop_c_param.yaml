@@ -20,6 +20,9 @@
 # Operator (sine, Eq. 60) -> master with the force design (Eq. 72, F_h = F_e) -> slave controller
 # -> slave (Eq. 57) -> smooth time-varying environment (Eq. 83: M_e = M0 + M1 sin(omega_M t), ...).
 name: teleop_c_param
+description: >-
+  Design I for parametrizable variations (Eqs. 95-101, Theorem 6). Claims: F_h = F_e; V(T) - V(0) = -integral of
+  (B(t) + K_D) s^2 (Eq. 99); estimates bounded by V(0).
 step: 0.001
 stop_time: 20.0
 loop_iterations: 10

@@ -29,6 +29,9 @@
 # Operator (sine, Eq. 60) -> master with the force design (Eq. 72, F_h = F_e) -> slave controller
 # -> slave (Eq. 57) -> smooth time-varying environment (Eq. 83: M_e = M0 + M1 sin(omega_M t), ...).
 name: teleop_c_unparam
+description: >-
+  Design II for unparametrizable variations (Eqs. 102-108, Theorem 7) with switching sigma-modification. Claims:
+  F_h = F_e; sigma_theta, sigma_psi zero inside their balls (Eqs. 107-108).
 step: 0.001
 stop_time: 10.0
 loop_iterations: 10

@@ -20,6 +20,9 @@
 # (FMPy's SSP parameter binding matches names by prefix).
 # Build the FMUs first: `modelgen generate-teleop --fmi 2`.
 name: teleop_d_force_reflection
+description: >-
+  Direct force reflection over a channel with delay T = 0.1 s each way, on a stiff wall. Claims: T exceeds the
+  delay margin of python-control; the master oscillation grows at the rightmost root of 1 + L e^(-2sT).
 step: 0.001
 stop_time: 5.0
 components:

@@ -30,6 +30,10 @@
 # (FMPy's SSP parameter binding matches names by prefix).
 # Build the FMUs first: `modelgen generate-teleop --fmi 2`.
 name: teleop_d_wave
+description: >-
+  The bodies and gains of teleop_d_force_reflection coupled through wave variables (T = 0.1 s, b = Kd). Claims:
+  decay at the rightmost non-zero root of 1 - Gamma_m Gamma_s e^(-2sT); channel energy >= 0 and equal to the
+  waves in transit; static force and drift of the channel's compliance T/b.
 step: 0.001
 stop_time: 10.0
 components:

@@ -12,6 +12,9 @@
 # 9 FMUs.  Build them first: `modelgen generate-teleop --fmi 2` and
 # `modelgen generate examples/robots/planar2.yaml` (or `make cosim`).
 name: teleop_e_two_link_slave
+description: >-
+  The paper's two-link arm (from modelgen) as the Slotine-Li slave of a delayed two-channel teleoperator. Claim:
+  V(T) - V(0) = -integral of s'K_D s (Eq. 15).
 step: 0.001
 stop_time: 10.0
 components:

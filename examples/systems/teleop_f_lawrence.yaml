@@ -30,6 +30,9 @@
 #   order; filtered variant 1.27e-2, 6.3e-3, 3.1e-3).
 # Build the FMUs first: `modelgen generate-teleop --fmi 2` (-> generated/teleop/*.fmu).
 name: teleop_f_lawrence
+description: >-
+  Lawrence's transparent four-channel teleoperator (Eqs. 58-59, ERRATA), no delay. Claims: Z_t = Z_e at the
+  operator's frequency (Eq. 63); F_h = F_e; v_s = v_m.
 step: 0.001
 stop_time: 5.0
 loop_iterations: 10
