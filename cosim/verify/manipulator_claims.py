@@ -134,6 +134,8 @@ class Loop:
     trajectory: dict[str, float] = field(default_factory=dict)  # of the sine generator
     step: float = 1e-3
     stop_time: float = 5.0
+    plant_fmu: str = PLANT
+    fixed: tuple[str, ...] = ()  # parameters of ``plant`` the plant FMU fixes at generation (a time profile)
 
     def gain(self, name: str, count: int = N_JOINTS) -> np.ndarray:
         """The controller's parameter ``name[1..count]`` as set in this loop."""
@@ -200,11 +202,12 @@ class Run:
 
 def co_simulate(ctx: Context, loop: Loop) -> Result:
     """Run ``loop``; every output of the three FMUs is recorded."""
-    plant = {**loop.plant.parameters(), **per_joint("q0", loop.q0), **loop.unmodeled}
+    named = {k: v for k, v in loop.plant.parameters().items() if k not in loop.fixed}
+    plant = {**named, **per_joint("q0", loop.q0), **loop.unmodeled}
     components = {
         "trajectory": {"fmu": trajectory_fmu("sine"), "parameters": dict(loop.trajectory)},
         "controller": {"fmu": controller_fmu(loop.law), "parameters": {**loop.model.parameters(), **loop.controller}},
-        "plant": {"fmu": PLANT, "parameters": plant},
+        "plant": {"fmu": loop.plant_fmu, "parameters": plant},
     }
     connections = []
     record = ["controller.V", "controller.sigma", "controller.m"]
@@ -905,6 +908,296 @@ def _sigma_figure(path, run: Run, budget: Budget, gains, errors, good: Run, bad:
 
 
 # ---------------------------------------------------------------------------------------------------------------
+# σ-modification with time-varying parameters: Theorem 1 in its own setting (Eqs. 8, 12, 16–25)
+
+TV_ROBOT = "planar2_sine"
+TV_PLANT = f"{TV_ROBOT}/fmi2/{TV_ROBOT}_plant.fmu"
+TV_K0 = (0.5, 1.0, 2.0, 4.0)
+
+
+@dataclass(frozen=True)
+class VaryingPayload:
+    """The two-link arm whose link-2 mass varies as M2(t) = offset + amplitude sin(ω t) (the robot file's
+    ``varies``).  D and θ* are affine in M2: D(q, t) = D(q)|_{M2=0} + M2(t) D_M(q), θ*(t) = θ*|_{M2=0} + M2(t) θ_M,
+    with D_M, θ_M those of a unit point mass on link 2 (Eq. 12 is Ṁ2 D_M)."""
+
+    arm: Arm  # every other parameter (its M2: the offset)
+    amplitude: float
+    omega: float
+
+    def mass(self, t: np.ndarray) -> np.ndarray:
+        return self.arm.M2 + self.amplitude * np.sin(self.omega * t)
+
+    def mass_rate(self, t: np.ndarray) -> np.ndarray:
+        return self.amplitude * self.omega * np.cos(self.omega * t)
+
+    def unit(self) -> Arm:
+        """∂(D, θ*)/∂M2: a unit mass on link 2, nothing else."""
+        return replace(self.arm, M1=0.0, M2=1.0, I1=0.0, I2=0.0)
+
+    def inertia(self, q: np.ndarray, t: np.ndarray) -> np.ndarray:
+        return inertia(replace(self.arm, M2=0.0), q) + self.mass(t)[:, None, None] * inertia(self.unit(), q)
+
+    def inertia_rate_q(self, q: np.ndarray, qd: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """(∂D/∂q) q̇ at fixed t."""
+        return self.mass(t)[:, None, None] * inertia_rate(self.unit(), q, qd)
+
+    def inertia_rate_t(self, q: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """∂D/∂t (Eq. 12) = Ṁ2 D_M(q)."""
+        return self.mass_rate(t)[:, None, None] * inertia(self.unit(), q)
+
+    def theta(self, t: np.ndarray) -> np.ndarray:
+        return replace(self.arm, M2=0.0).theta() + self.mass(t)[:, None] * self.unit().theta()
+
+    def theta_rate(self, t: np.ndarray) -> np.ndarray:
+        return self.mass_rate(t)[:, None] * self.unit().theta()
+
+    def sup_theta(self) -> float:
+        """sup_t ‖θ*(t)‖ over a period (ρ0 of A1)."""
+        t = np.linspace(0.0, 2 * np.pi / self.omega, 2001)
+        return float(np.max(np.linalg.norm(self.theta(t), axis=1)))
+
+    def rho(self) -> np.ndarray:
+        """ρ_i = sup |θ̇*_i| (the paper's notation after Eq. 12)."""
+        return np.abs(self.amplitude * self.omega * self.unit().theta())
+
+    def gamma_paper(self) -> float:
+        """The paper's γ after Eq. (12): (ρ1² + ρ2² + 4ρ3² + 6ρ4² + ρ5² + 4ρ6²)^{1/2}."""
+        r = self.rho()
+        return float(np.sqrt(r[0] ** 2 + r[1] ** 2 + 4 * r[2] ** 2 + 6 * r[3] ** 2 + r[4] ** 2 + 4 * r[5] ** 2))
+
+    def gamma_triangle(self) -> float:
+        """A bound of ‖∂D/∂t‖ by the triangle inequality over the θ_i of Eq. (12): Σ ρ_i ‖∂D/∂θ_i‖_F with
+        ‖∂D/∂θ_i‖_F = 1, 1, 2, √6 (|cos q2| ≤ 1), 1, 2 — the paper's weights, not squared under one root."""
+        r = self.rho()
+        return float(r[0] + r[1] + 2 * r[2] + np.sqrt(6.0) * r[3] + r[4] + 2 * r[5])
+
+    def sup_rate_norm(self) -> float:
+        """sup over q2 and t of ‖∂D/∂t‖₂ (closed form on a grid of q2)."""
+        q = np.column_stack([np.zeros(721), np.linspace(-np.pi, np.pi, 721)])
+        return float(np.max(np.linalg.norm(inertia(self.unit(), q), ord=2, axis=(1, 2)))) * abs(
+            self.amplitude * self.omega
+        )
+
+
+def varying_payload(ctx: Context) -> VaryingPayload:
+    """The time profile of ``planar2_sine`` read from its robot file (``ctx.robots``): only M2 may vary, as a sine."""
+    import yaml
+
+    path = ctx.robots / f"{TV_ROBOT}.yaml"
+    params = yaml.safe_load(path.read_text(encoding="utf-8"))["parameters"]
+    varying = sorted(k for k, v in params.items() if isinstance(v, dict) and "varies" in v)
+    if varying != ["M2"] or params["M2"]["varies"].get("kind") != "sine":
+        raise ValueError(f"{path}: parameters: expected only M2 varying, as a sine; got {varying}")
+    fields = set(Arm.__dataclass_fields__)
+    values = {k: float(v["value"]) for k, v in params.items() if k in fields}
+    varies = params["M2"]["varies"]
+    arm = Arm(**{**values, "M2": float(varies["offset"])})
+    return VaryingPayload(arm, float(varies["amplitude"]), float(varies["omega"]))
+
+
+def sigma_switching(theta_hat: np.ndarray, M: float, sigma0: float) -> np.ndarray:
+    """σ of Eq. (19) (ERRATA): 0 for ‖θ̂‖ < M, σ0(‖θ̂‖/M − 1) up to 2M, σ0 beyond."""
+    norm = np.linalg.norm(theta_hat, axis=1)
+    return np.where(norm < M, 0.0, np.where(norm < 2 * M, sigma0 * (norm / M - 1.0), sigma0))
+
+
+@dataclass(frozen=True)
+class VaryingRates:
+    """V̇ at the samples t_k⁺ (torque u_k just applied), k = 1 … K−2, of V = ½(sᵀD(q, t)s + θ̃ᵀΓθ̃), θ̃ = θ̂ − θ*(t)."""
+
+    t: np.ndarray
+    measured: np.ndarray  # from the plant's records: sᵀDṡ + ½sᵀ(∂D/∂q q̇ + ∂D/∂t)s + θ̃ᵀΓ(θ̂̇ − θ̇*)
+    proof: np.ndarray  # the first line of Eq. (22)
+    square: np.ndarray  # −m²sᵀs − ½sᵀ(∂D/∂t)(q̇ + v): what the completed square of Eq. (22) bounds
+    rest: np.ndarray  # sᵀK_Ds + σθ̃ᵀθ̂ + θ̃ᵀΓθ̇*: the other terms, so that V̇ = square − rest
+    rate_norm: np.ndarray  # ‖∂D/∂t‖₂ along the run
+    scale: float  # the largest term of the proof's V̇
+
+
+def varying_rates(run: Run, payload: VaryingPayload) -> VaryingRates:
+    """V̇ two ways at t_k⁺: from the plant (q̈⁺ = q̈⁻ + D⁻¹(u_k − u_{k−1}), the recorded q̈ being the left limit) and the
+    update law θ̂̇ = −Γ⁻¹(Yᵀs + σθ̂) (Eq. 18, σ of Eq. 19 from θ̂), against the proof's first line of Eq. (22),
+    −sᵀK_Ds − m²sᵀs − ½sᵀ(∂D/∂t)(q̇ + v) − σθ̃ᵀθ̂ − θ̃ᵀΓθ̇*, with m = k0‖q̇ + v‖ (Eq. 17, f = 1)."""
+    loop, k = run.loop, slice(1, -1)
+    t, q, qd, s = run.t[k], run.q[k], run.qd[k], run.s[k]
+    D = payload.inertia(run.q, run.t)[k]
+    v, vd = (x[k] for x in run.v())
+    qdd = run.qdd[k] + np.linalg.solve(D, np.diff(run.tau, axis=0)[:-1, :, None])[..., 0]
+    gamma, kd = loop.gain("Gamma", N_THETA), loop.gain("KD")
+    theta_hat = run.theta_hat[k]
+    tilde, theta_rate = theta_hat - payload.theta(t), payload.theta_rate(t)
+    sigma = sigma_switching(theta_hat, loop.controller["M_bound"], loop.controller["sigma0"])
+    drive = np.einsum("kij,ki->kj", regressor(q, qd, v, vd), s)  # Yᵀ s
+    update = -(drive + sigma[:, None] * theta_hat) / gamma
+    dDdt = payload.inertia_rate_t(q, t)
+    measured = (
+        np.einsum("ki,kij,kj->k", s, D, qdd - vd)
+        + 0.5 * quadratic(s, payload.inertia_rate_q(q, qd, t) + dDdt)
+        + np.sum(tilde * gamma * (update - theta_rate), axis=1)
+    )
+    m = loop.controller["k0"] * np.linalg.norm(qd + v, axis=1)
+    square = -(m**2) * np.sum(s * s, axis=1) - 0.5 * np.einsum("ki,kij,kj->k", s, dDdt, qd + v)
+    leak = sigma * np.sum(tilde * theta_hat, axis=1)
+    drift = np.sum(tilde * gamma * theta_rate, axis=1)
+    dissipation = quadratic(s, kd)
+    terms = np.abs(np.column_stack([dissipation, square, leak, drift]))
+    return VaryingRates(
+        t,
+        measured,
+        -dissipation + square - leak - drift,
+        square,
+        dissipation + leak + drift,
+        np.linalg.norm(dDdt, ord=2, axis=(1, 2)),
+        float(terms.max()),
+    )
+
+
+def varying_loop(payload: VaryingPayload, k0: float, stop: float) -> Loop:
+    """Eq. (16) on the plant of ``planar2_sine`` (M2 from its profile, fixed in the FMU), from three times the
+    unloaded arm's θ (‖θ̂(0)‖ > M: σ starts active) with unequal Γ; M = 1.2 sup‖θ*(t)‖ (the theorem needs
+    M ≥ sup‖θ*‖)."""
+    loop = adaptive_loop(
+        "robust_sigma",
+        stop,
+        k0=k0,
+        M_bound=1.2 * payload.sup_theta(),
+        sigma0=1.0,
+        **per_joint("theta_hat0", 3 * UNLOADED.theta()),
+    )
+    return loop.with_(plant=payload.arm, model=payload.arm, plant_fmu=TV_PLANT, fixed=("M2",))
+
+
+def sigma_varying_checks(ctx: Context) -> list[Check]:
+    """Theorem 1 with θ*(t), ∂D/∂t ≠ 0: the first line of Eq. (22) along the run, the completed square behind
+    Eq. (24) with a valid γ, the paper's γ as a counter-example, σθ̃ᵀθ̂ ≥ 0, and the mean-square error (20) against
+    k0."""
+    name = "manipulator.sigma_varying"
+    stop, start = 20.0, 10.0
+    payload = varying_payload(ctx)
+    runs = {k0: run_loop(ctx, varying_loop(payload, k0, stop)) for k0 in TV_K0}
+    run = runs[1.0]
+    rates = varying_rates(run, payload)
+    g_paper, g_tri, sup_rate = payload.gamma_paper(), payload.gamma_triangle(), payload.sup_rate_norm()
+    k0 = run.loop.controller["k0"]
+    checks = [
+        at_least(
+            f"{name}.M_covers_theta",
+            "the theorem's M ≥ sup‖θ*(t)‖ (Eq. 19; ρ0 of A1 over a period of M2(t))",
+            run.loop.controller["M_bound"],
+            payload.sup_theta(),
+            "a comparison",
+        ),
+        close(
+            f"{name}.lyapunov_rate",
+            "V̇ of V = ½(sᵀD(q,t)s + θ̃ᵀΓθ̃), θ̃ = θ̂ − θ*(t), from the plant's q̈ and D(q, t), ∂D/∂t of Eq. (12), "
+            "equals the first line of Eq. (22), −sᵀK_Ds − m²sᵀs − ½sᵀ(∂D/∂t)(q̇+v) − σθ̃ᵀθ̂ − θ̃ᵀΓθ̇*: max "
+            "difference at t_k⁺ relative to its largest term",
+            float(np.max(np.abs(rates.measured - rates.proof)) / rates.scale),
+            0.0,
+            1e-8,
+            "round-off of the closed forms and of the solve with D (condition number about 20)",
+        ),
+        at_most(
+            f"{name}.A2_bound",
+            f"(A2) ‖∂D/∂t‖ ≤ γ f(q), f = 1, with γ = Σ ρ_i ‖∂D/∂θ_i‖ = {g_tri:.4g} (triangle inequality over Eq. 12): "
+            "max ‖∂D/∂t‖₂ / γ along the run",
+            float(np.max(rates.rate_norm)) / g_tri,
+            1.0,
+            "an inequality",
+        ),
+        at_least(
+            f"{name}.paper_gamma_counter",
+            f"counter-example: the paper's γ = (ρ1² + ρ2² + 4ρ3² + 6ρ4² + ρ5² + 4ρ6²)^½ = {g_paper:.4g} (after "
+            f"Eq. 12) is not a bound when several θ_i vary together (M2 moves θ2, θ3, θ4): sup ‖∂D/∂t‖₂ = "
+            f"{sup_rate:.4g} in closed form; max ‖∂D/∂t‖₂ / γ along the run",
+            float(np.max(rates.rate_norm)) / g_paper,
+            1.0,
+            "an inequality: the root of a sum of squares drops the cross terms of (Σ c_i θ̇_i)²",
+        ),
+        at_most(
+            f"{name}.rate_bound",
+            f"the completed square of Eq. (22), the step to Eq. (24): V̇ + sᵀK_Ds + σθ̃ᵀθ̂ + θ̃ᵀΓθ̇* ≤ γ²/(16k0²) "
+            f"(k0 = {k0:g}, γ = {g_tri:.4g}), V̇ read off the plant (not the law): its maximum along the run",
+            float(np.max(rates.measured + rates.rest)),
+            g_tri**2 / (16 * k0**2),
+            "an inequality (Cauchy–Schwarz with ‖∂D/∂t‖ ≤ γ, then −x² + γx/(2k0) ≤ γ²/(16k0²)), plus round-off",
+            tolerance=1e-8 * rates.scale,
+        ),
+    ]
+    sigma = sigma_switching(run.theta_hat, run.loop.controller["M_bound"], run.loop.controller["sigma0"])
+    leak = sigma * np.sum((run.theta_hat - payload.theta(run.t)) * run.theta_hat, axis=1)
+    active = sigma > 0
+    checks.append(
+        at_least(
+            f"{name}.sigma_term",
+            "σ(t) θ̃ᵀθ̂ ≥ 0 with θ*(t) varying, since M ≥ sup‖θ*‖ (Eqs. 19, 23): its minimum over the "
+            f"{active.sum() * run.h:.2g} s where σ > 0",
+            float(np.min(leak[active])) if active.any() else float("nan"),
+            0.0,
+            "an inequality: σ = 0 inside ‖θ̂‖ < M, and ‖θ̂‖ ≥ M ≥ ‖θ*‖ gives θ̃ᵀθ̂ ≥ ‖θ̂‖(‖θ̂‖ − ‖θ*‖) ≥ 0",
+        )
+    )
+    errors = np.array([mean_square(runs[k], start) for k in TV_K0])
+    slope = float(np.polyfit(np.log(TV_K0), np.log(errors), 1)[0])
+    figure_path, figure_name = ctx.figure("manipulator_sigma_varying.png")
+    checks.append(
+        at_most(
+            f"{name}.mean_square_vs_k0",
+            f"the mean-square error (20) over [{start:g}, {stop:g}] s with θ*(t) varying shrinks as k0 grows (k0 = "
+            f"{', '.join(f'{k:g}' for k in TV_K0)}: {', '.join(f'{x:.2g}' for x in errors)} rad²): the slope of "
+            "log(mean square) against log k0",
+            slope,
+            0.0,
+            "the sign: (20) bounds the error by α0(γ²/k0² + ρ) + β0/(t2 − t1), decreasing in k0",
+            figure=figure_name,
+        )
+    )
+    checks.append(
+        at_most(
+            f"{name}.sampled_data_condition",
+            "the sweep stays where the sampled loop is stable: max h(K_D + m²)/λ_min(D(q, t)) over the runs",
+            max(
+                float(
+                    np.max(
+                        r.h * (np.max(r.loop.gain("KD")) + r.m**2) / np.linalg.eigvalsh(payload.inertia(r.q, r.t))[:, 0]
+                    )
+                )
+                for r in runs.values()
+            ),
+            2.0,
+            "explicit Euler on ṡ = −D⁻¹(K_D + m²)s is stable below 2",
+        )
+    )
+    if figure_path is not None:
+        _sigma_varying_figure(figure_path, rates, g_paper, g_tri, k0, errors)
+    return [replace(c, figure=figure_name) for c in checks]
+
+
+def _sigma_varying_figure(path, rates: VaryingRates, g_paper: float, g_tri: float, k0: float, errors) -> None:
+    plt, fig, axes = figure_axes(1, 3, (15, 4.5))
+    ax = axes[0]
+    a = ax[0]
+    a.plot(rates.t, rates.rate_norm, lw=0.8, label="‖∂D/∂t‖₂ along the run (Eq. 12)")
+    a.axhline(g_tri, color="k", ls="-", lw=1, label=f"γ, triangle inequality = {g_tri:.3g}")
+    a.axhline(g_paper, color="r", ls="--", lw=1, label=f"the paper's γ = {g_paper:.3g}")
+    a.set(xlabel="t [s]", ylabel="‖∂D/∂t‖ [kg·m²/s]", title="(A2): ∂D/∂t against γ")
+    a.legend(fontsize=8)
+    a = ax[1]
+    a.plot(rates.t, rates.measured + rates.rest, lw=0.8, label="V̇ + sᵀK_Ds + σθ̃ᵀθ̂ + θ̃ᵀΓθ̇*, V̇ from the plant")
+    a.axhline(g_tri**2 / (16 * k0**2), color="k", lw=1, label=f"γ²/(16k0²), k0 = {k0:g}")
+    a.set(xlabel="t [s]", ylabel="[W]", title="the completed square of Eq. (22)")
+    a.legend(fontsize=8)
+    a = ax[2]
+    a.loglog(TV_K0, errors, "o", label="co-simulation, mean of ‖e‖² over the last 10 s")
+    a.set(xlabel="k0 of m = k0‖q̇ + v‖ [–]", ylabel="mean square error [rad²]", title="Eq. (20) against k0")
+    a.set_xticks(TV_K0, [f"{k:g}" for k in TV_K0])
+    a.set_xticks([], minor=True)
+    a.legend(fontsize=8)
+    _save(plt, fig, path)
+
+
+# ---------------------------------------------------------------------------------------------------------------
 # Unmodeled dynamics, Theorem 2 (Eqs. 27–40)
 
 
@@ -1533,6 +1826,19 @@ GROUPS = [
         "θ̂(0) = twice the unloaded arm's θ (‖θ̂(0)‖ > M = 1.2‖θ*‖: σ starts active), σ0 = 1, Γ unequal, h = 1 ms. "
         "Our plant has no time-varying parameters, so the unmodeled torque d = tau_applied − tau takes the place of "
         "Eq. (22)'s ∂D/∂t terms.  Set points: q_d = (0.3, 0.2) rad, no disturbance, σ0 = 0.05.",
+    ),
+    Group(
+        "manipulator.sigma_varying",
+        "σ-modification with time-varying parameters, Theorem 1 in its setting (Eqs. 8, 12, 16–25)",
+        sigma_varying_checks,
+        needs=(TV_PLANT, trajectory_fmu("sine"), controller_fmu("robust_sigma")),
+        quick=False,
+        notes=f"The plant of `{TV_ROBOT}` (M2(t) from its robot file, fixed in the FMU: θ*(t) and ∂D/∂t of Eq. (12) "
+        "vary) under Eq. (16) with the two-link arm's controller, θ̂(0) = 3 θ of the unloaded arm, Γ unequal, "
+        f"M = 1.2 sup‖θ*(t)‖, σ0 = 1, k0 = {', '.join(f'{k:g}' for k in TV_K0)}, h = 1 ms, 20 s.  V̇ is read off "
+        "the plant (q̈ at t_k⁺, D(q, t) and ∂D/∂t in closed form) and compared with the proof's first line of "
+        "Eq. (22); its completed square is bounded with γ from the triangle inequality, and the paper's γ of "
+        "Eq. (12) is shown not to bound ∂D/∂t when θ2, θ3, θ4 vary together.",
     ),
     Group(
         "manipulator.unmodeled",
