@@ -70,7 +70,7 @@ cosim: teleop-fmus $(STAMP)
 
 ## check-fmus: the FMUs `cosim check` co-simulates: the teleoperator FMUs and those of the robots it uses
 ##             (rebuilt when a robot file, a template or modelgen changed)
-CHECK_ROBOTS := planar2 planar2_motors planar2_sine puma560_motors
+CHECK_ROBOTS := planar2 planar2_motors planar2_sine rotor1 puma560_motors
 MODELGEN_SOURCES := $(shell find modelgen templates -type f \( -name '*.py' -o -name '*.j2' -o -name '*.c' -o -name '*.h' -o -name '*.ld' \))
 generated/%/manifest.json: examples/robots/%.yaml $(MODELGEN_SOURCES) $(STAMP)
 	$(BIN)/modelgen generate $< --quiet

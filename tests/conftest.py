@@ -32,4 +32,4 @@ def check_fmus(tmp_path_factory) -> Path:
 
 
 #: the robots whose FMUs ``cosim check`` co-simulates (``make check-fmus`` builds the same)
-CHECK_ROBOTS = ("planar2", "planar2_motors", "planar2_sine")
+CHECK_ROBOTS = ("planar2", "planar2_motors", "planar2_sine", "rotor1")

@@ -138,12 +138,13 @@ def test_the_groups_are_discovered():
         "manipulator.slotine_li",
         "manipulator.sigma",
         "manipulator.sigma_varying",
+        "manipulator.scalar",
         "manipulator.unmodeled",
         "manipulator.variable_structure",
         "manipulator.pd",
         "manipulator.inverse_dynamics",
     }
-    assert {g.name for g in mc.GROUPS if g.quick} == {"manipulator.slotine_li", "manipulator.pd"}
+    assert {g.name for g in mc.GROUPS if g.quick} == {"manipulator.slotine_li", "manipulator.pd", "manipulator.scalar"}
 
 
 @pytest.mark.parametrize("group", [g for g in mc.GROUPS if g.quick], ids=lambda g: g.name)
@@ -255,3 +256,22 @@ def test_sigma_varying_passes_and_needs_the_time_derivative_of_D(check_fmus, mon
     monkeypatch.setattr(mc.VaryingPayload, "inertia_rate_t", lambda self, q, t: 0 * mc.inertia(self.unit(), q))
     checks = _by_name(mc.sigma_varying_checks(Context(check_fmus)))
     assert not checks["manipulator.sigma_varying.lyapunov_rate"].passed
+
+
+def test_scalar_closed_form_passes_and_misses_a_wrong_damping(check_fmus, monkeypatch):
+    """J = mass lc² + I = 2 · 0.25 + 0.1 of rotor1; the closed form holds for (27) and (41), and a damping without
+    the m1² term (Eq. 29's φ1 = m1 s forgotten) leaves a miss that does not vanish with h."""
+    J, theta = mc.scalar_inertia(Context(check_fmus))
+    assert J == pytest.approx(0.6, rel=1e-15) and theta == pytest.approx([0.5, 0.1], rel=1e-15)
+    checks = _by_name(mc.scalar_checks(Context(check_fmus)))
+    assert all(c.passed for c in checks.values()), [c.line() for c in checks.values() if not c.passed]
+    right = mc.scalar_damping
+
+    def without_m1(law, qd, m3):
+        return right(law, qd, m3) - (mc.SCALAR_GAINS["k10"] * qd) ** 2 * (law.endswith("eq27"))
+
+    monkeypatch.setattr(mc, "scalar_damping", without_m1)
+    checks = _by_name(mc.scalar_checks(Context(check_fmus)))
+    assert not checks["manipulator.scalar.eq27.closed_form"].passed
+    assert not checks["manipulator.scalar.eq27.miss_order"].passed
+    assert checks["manipulator.scalar.eq41.closed_form"].passed  # (41) untouched

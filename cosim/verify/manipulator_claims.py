@@ -1198,6 +1198,132 @@ def _sigma_varying_figure(path, rates: VaryingRates, g_paper: float, g_tri: floa
 
 
 # ---------------------------------------------------------------------------------------------------------------
+# The robust laws in a scalar case with a closed form (Eqs. 27–30, 41): one link about a vertical axis
+
+SCALAR_ROBOT = "rotor1"
+SCALAR_GAINS = {"Lambda[1]": 5.0, "KD[1]": 10.0, "k10": 1.0, "k20": 1.0, "M_bound": 10.0, "sigma0": 0.1}
+SCALAR_LAYER = 50.0  # δ_j: wide enough that |s m_j| < δ_j throughout (the linear branch of Eqs. 30, 41)
+SCALAR_E0 = 0.2  # rad: q(0), at rest; the set point is q_d = 0
+SCALAR_T1 = (
+    0.1  # s: s(t1) ≈ 0.12 s(0); later e (rate Λ) outlives s (rate c/J) and the held −JΛė term dominates the miss
+)
+SCALAR_LAWS = {
+    "robust_unmodeled_eq27": {"lambda3[1]": 0.5, "delta3[1]": SCALAR_LAYER},
+    "robust_unmodeled_eq41": {
+        **{f"lambda{j}[1]": 0.5 for j in (1, 2, 3)},
+        **{f"delta{j}[1]": SCALAR_LAYER for j in (1, 2, 3)},
+    },
+}
+
+
+def scalar_fmu(kind: str) -> str:
+    return f"{SCALAR_ROBOT}/fmi2/{SCALAR_ROBOT}_{kind}.fmu"
+
+
+def scalar_inertia(ctx: Context) -> tuple[float, np.ndarray]:
+    """(J = mass lc² + I, θ* = (mass lc², I)) of the one-link robot, read from its robot file (``ctx.robots``)."""
+    import yaml
+
+    path = ctx.robots / f"{SCALAR_ROBOT}.yaml"
+    params = yaml.safe_load(path.read_text(encoding="utf-8"))["parameters"]
+    mass, lc, inertia_ = (float(params[k]["value"]) for k in ("mass", "lc", "I"))
+    return mass * lc**2 + inertia_, np.array([mass * lc**2, inertia_])
+
+
+def scalar_run(ctx: Context, law: str, step: float) -> Result:
+    """The law at the set point q_d = 0 from q(0) = SCALAR_E0 at rest, θ̂(0) = θ* with Γ = 10⁹ (θ̂ stays put:
+    θ̃ ≈ 0), no unmodeled dynamics, ‖θ̂‖ < M (σ = 0)."""
+    _, theta_star = scalar_inertia(ctx)
+    controller = {
+        **SCALAR_GAINS,
+        **SCALAR_LAWS[law],
+        **per_joint("theta_hat0", theta_star),
+        **per_joint("Gamma", [1e9, 1e9]),
+    }
+    components = {
+        "trajectory": {"fmu": scalar_fmu("trajectory_sine"), "parameters": {"amplitude[1]": 0.0, "offset[1]": 0.0}},
+        "controller": {"fmu": scalar_fmu(law), "parameters": controller},
+        "plant": {"fmu": scalar_fmu("plant"), "parameters": {"q0[1]": SCALAR_E0}},
+    }
+    connections = [[f"trajectory.{v}[1]", f"controller.{v}[1]"] for v in ("q_d", "qd_d", "qdd_d")]
+    connections += [[f"plant.{v}[1]", f"controller.{v}[1]"] for v in ("q", "qd")] + [
+        ["controller.tau[1]", "plant.tau[1]"]
+    ]
+    record = ["controller.s[1]", "controller.m", "controller.tau[1]", "plant.qd[1]"]
+    return simulate(ctx, f"{SCALAR_ROBOT}_{law}", components, connections, step, SCALAR_T1, record=record)
+
+
+def scalar_damping(law: str, qd: np.ndarray, m3: np.ndarray) -> np.ndarray:
+    """c(t) of J ṡ = −c s, the paper's law at a set point with θ̂ = θ*: K_D + m1² + m2² + λ3 m3²/δ3 for Eq. (27)
+    (φ1,2 = m s, φ3 of Eq. 30 in its linear branch), K_D + Σ λ_j m_j²/δ_j for Eq. (41); m1 = k10 √n |q̇|,
+    m2 = k20 √n (n = 1), m3 = ‖u_t‖∞ (Eq. 28)."""
+    g, c = SCALAR_LAWS[law], SCALAR_GAINS["KD[1]"]
+    m = (SCALAR_GAINS["k10"] * np.abs(qd), SCALAR_GAINS["k20"] + 0 * qd, m3)
+    if law == "robust_unmodeled_eq27":
+        return c + m[0] ** 2 + m[1] ** 2 + g["lambda3[1]"] * m[2] ** 2 / g["delta3[1]"]
+    return c + sum(g[f"lambda{j}[1]"] * m[j - 1] ** 2 / g[f"delta{j}[1]"] for j in (1, 2, 3))
+
+
+def scalar_checks(ctx: Context) -> list[Check]:
+    """s(t1) = s(0) exp(−∫ c/J dt) (the closed form of J ṡ = −c s) for Eqs. (27) and (41), from runs at h and h/2:
+    the miss of the closed form is the held torque's O(h), and its Richardson limit must vanish."""
+    J, _ = scalar_inertia(ctx)
+    checks = []
+    for law in SCALAR_LAWS:
+        eq = law.rsplit("_eq", 1)[1]
+        name = f"manipulator.scalar.eq{eq}"
+        misses, layer = [], 0.0
+        for h in (1e-3, 5e-4):
+            r = scalar_run(ctx, law, h)
+            s, m3, qd = r["controller.s[1]"], r["controller.m"], r["plant.qd[1]"]
+            c = scalar_damping(law, qd, m3)
+            exponent = -float(np.trapezoid(c, r.time)) / J
+            misses.append(float(np.log(s[-1] / s[0])) - exponent)
+            m = np.column_stack([SCALAR_GAINS["k10"] * np.abs(qd), SCALAR_GAINS["k20"] + 0 * qd, m3])
+            layer = max(layer, float(np.max(np.abs(s[:, None] * m))) / SCALAR_LAYER)
+            if h == 1e-3:
+                first_exponent, sup_u = exponent, np.maximum.accumulate(np.abs(r["controller.tau[1]"]))
+                sup_error = float(np.max(np.abs(m3[1:] - sup_u[:-1]))) / float(sup_u.max())
+        limit = 2 * misses[1] - misses[0]
+        checks += [
+            at_most(
+                f"{name}.linear_branch",
+                f"Eq. ({eq}) stays in the linear branch of its saturations: max |s m_j| / δ_j < 1",
+                layer,
+                1.0,
+                "a precondition of the closed form",
+            ),
+            close(
+                f"{name}.m3_is_sup_u",
+                "m3(t_k) = ‖u_t‖∞ = max_{j<k} |u_j| (Eq. 28, strictly causal): max difference relative to max |u|",
+                sup_error,
+                0.0,
+                1e-12,
+                "rounding",
+            ),
+            close(
+                f"{name}.closed_form",
+                f"J ṡ = −c s with c of Eq. ({eq}) at the set point, θ̂ = θ*: ln(s(t1)/s(0)) = −∫₀^t1 c/J dt "
+                f"(t1 = {SCALAR_T1:g} s, J = {J:g} kg·m², exponent {first_exponent:.4g}): the Richardson limit of "
+                f"the misses at h = 1 ms, 0.5 ms ({misses[0]:.3g}, {misses[1]:.3g})",
+                limit,
+                0.0,
+                abs(misses[0]) / 2,
+                "the held torque makes the miss O(h): extrapolated away, an O(h²) remainder is at most half of it",
+            ),
+            close(
+                f"{name}.miss_order",
+                "the miss of the closed form is the sampling's: it halves with the step",
+                misses[1] / misses[0],
+                0.5,
+                0.15,
+                "ratio 1/2 + O(h) for a first-order miss",
+            ),
+        ]
+    return checks
+
+
+# ---------------------------------------------------------------------------------------------------------------
 # Unmodeled dynamics, Theorem 2 (Eqs. 27–40)
 
 
@@ -1839,6 +1965,17 @@ GROUPS = [
         "the plant (q̈ at t_k⁺, D(q, t) and ∂D/∂t in closed form) and compared with the proof's first line of "
         "Eq. (22); its completed square is bounded with γ from the triangle inequality, and the paper's γ of "
         "Eq. (12) is shown not to bound ∂D/∂t when θ2, θ3, θ4 vary together.",
+    ),
+    Group(
+        "manipulator.scalar",
+        "The robust laws (27) and (41) in a scalar case with a closed form",
+        scalar_checks,
+        needs=tuple(scalar_fmu(k) for k in ("plant", "trajectory_sine", *SCALAR_LAWS)),
+        quick=True,
+        notes=f"One link about a vertical axis (`{SCALAR_ROBOT}`: D = J, C = 0, φ = 0) at the set point q_d = 0 from "
+        f"q(0) = {SCALAR_E0:g} rad at rest; θ̂(0) = θ* with Γ = 10⁹ so that θ̃ ≈ 0; δ_j = {SCALAR_LAYER:g} keeps "
+        "the saturations linear.  Then Eq. (8) with the law is J ṡ = −c(t) s, c = K_D + the law's damping, whose "
+        "solution s(0) exp(−∫ c/J) is compared with the run (c from the recorded q̇ and m3), at h = 1 ms and 0.5 ms.",
     ),
     Group(
         "manipulator.unmodeled",
