@@ -275,3 +275,18 @@ def test_scalar_closed_form_passes_and_misses_a_wrong_damping(check_fmus, monkey
     assert not checks["manipulator.scalar.eq27.closed_form"].passed
     assert not checks["manipulator.scalar.eq27.miss_order"].passed
     assert checks["manipulator.scalar.eq41.closed_form"].passed  # (41) untouched
+
+
+def test_theorem2_chain_holds_and_a_too_small_mu_breaks_its_a4_step(check_fmus):
+    """Eqs. (34)–(37) along a 5 s run with the lag H3 only: every step holds with μ = 2 h3 (the L∞ gain of
+    −h3 Ts/(1 + Ts)); with μ = h3/10, a lag nearly ignored, the (A4) step sᵀH3[u] ≤ m3 Σ μ|s_i| fails (along this
+    run sᵀH3[u] reaches about 0.05 m3 Σ|s_i|)."""
+    lag_only = {k: v for k, v in mc.UNMODELED.items() if k.startswith("h3_")}
+    law = dict(k10=1.0, k20=1.0, M_bound=mc.theta_bound(1.2), sigma0=1.0)
+    gains = {**mc.per_joint("lambda3", [0.5, 0.5]), **mc.per_joint("delta3", [5.0, 5.0])}
+    loop = mc.robust_loop("robust_unmodeled_eq27", 5.0, **law, **gains).with_(step=5e-4, unmodeled=lag_only)
+    run = mc.run_loop(Context(check_fmus), loop)
+    h3 = lag_only["h3_gain"]
+    checks = _by_name(mc.theorem2_chain_checks("chain", run, mc.PAYLOAD.theta(), 2 * h3))
+    assert all(c.passed for c in checks.values()), [c.line() for c in checks.values() if not c.passed]
+    assert not _by_name(mc.theorem2_chain_checks("chain", run, mc.PAYLOAD.theta(), h3 / 10))["chain.mu_step"].passed

@@ -1340,6 +1340,79 @@ def actuator_lag_torque(run: Run) -> np.ndarray:
     return h3 * (x3 - run.tau)
 
 
+def theorem2_chain_checks(name: str, run: Run, theta_star: np.ndarray, mu: float) -> list[Check]:
+    """The inequality steps of Theorem 2's proof along a run with H1 = H2 = 0 and the lag H3 (so that (A3) holds
+    with γ1, γ2 -> 0 and (A4) with μ): sᵀH3[u] ≤ Σ m3 μ_i|s_i| (A4, in Eq. 34), the bound (35), and V(t) − V(t1)
+    against the integrals of the second line of (34) (σθ̃ᵀθ̂ ≥ 0 dropped) and of (37), V being the controller's
+    (its model is the plant)."""
+    loop, s, m3 = run.loop, run.s, run.m
+    lam, delta, kd = loop.gain("lambda3"), loop.gain("delta3"), loop.gain("KD")
+    root_n = np.sqrt(N_JOINTS)
+    m12 = (loop.controller["k10"] * root_n * np.linalg.norm(run.qd, axis=1)) ** 2 + (
+        loop.controller["k20"] * root_n
+    ) ** 2
+    phi3 = saturation(s * m3[:, None], lam, delta)
+    lag = unmodeled_after(run)  # H3[u] at t_k⁺ (NaN at k = 0)
+    k = slice(1, None)
+    mu_step = np.sum(s * lag, axis=1)[k] - m3[k] * np.sum(mu * np.abs(s[k]), axis=1)
+    eq35 = m3[:, None] * (np.abs(s) * lam - s * phi3)
+    second_line = (
+        -quadratic(s, kd)
+        - m12 * np.sum(s * s, axis=1)
+        - m3 * np.sum((lam - mu) * np.abs(s), axis=1)
+        + np.sum(eq35, axis=1)
+    )
+    eq37 = -quadratic(s, kd) + 2 * float(np.sum(lam * delta))
+    tol = float(np.sum(run.h * np.abs(hold_jumps(run, theta_star)[1:])))
+
+    def excess(rate: np.ndarray) -> float:
+        """max over t of V(t) − V(t1) − ∫_{t1}^t rate dt (t1 the first sample with H3[u] recorded)."""
+        return float(np.max(run.V[1:] - run.V[1] - running_integral(run.t[1:], rate[1:])))
+
+    why = (
+        f"an inequality; the held torque makes V̇ between samples differ from its value at t_k⁺: Σ h|J_k| = {tol:.2g} "
+        "over the run"
+    )
+    return [
+        at_most(
+            f"{name}.mu_step",
+            f"the (A4) step in Eq. (34): sᵀH3[u] ≤ m3 Σ μ_i|s_i| (μ = {mu:g}, H3[u] from the plant's tau_applied): "
+            "max of the difference over the samples",
+            float(np.max(mu_step)),
+            0.0,
+            "an inequality; H3[u] at t_k⁺ from the recorded torques, exact",
+            "W",
+        ),
+        at_most(
+            f"{name}.eq35",
+            f"Eq. (35): m3(|s_i|λ_i − s_iφ3i) ≤ 2λ_iδ_i (λ3 = {lam.max():g}, δ3 = {delta.max():g}), φ3 of Eq. (30) "
+            "at the recorded s, m3: max over samples and joints of its ratio to 2λ_iδ_i",
+            float(np.max(eq35 / (2 * lam * delta))),
+            1.0,
+            "an inequality (the linear branch peaks at λδ/4)",
+        ),
+        at_most(
+            f"{name}.eq34_second_line",
+            "V(t) − V(t1) ≤ ∫ (−sᵀK_Ds − (m1² + m2²)sᵀs − m3 Σ(λ_i − μ_i)|s_i| + m3 Σ(|s_i|λ_i − s_iφ3i)) dt "
+            "(Eq. 34 with H1 = H2 = 0, σθ̃ᵀθ̂ ≥ 0 dropped): the largest excess over the run",
+            excess(second_line),
+            0.0,
+            why,
+            "J",
+            tolerance=tol,
+        ),
+        at_most(
+            f"{name}.eq37",
+            "V(t) − V(t1) ≤ ∫ (−sᵀK_Ds + 2 Σ λ_iδ_i) dt (Eq. 37 with γ1 = γ2 = 0): the largest excess over the run",
+            excess(eq37),
+            0.0,
+            why,
+            "J",
+            tolerance=tol,
+        ),
+    ]
+
+
 def unmodeled_checks(ctx: Context) -> list[Check]:
     """Theorem 2 with φ3 of Eq. (30): V̇ of Eq. (34) along the run, (A4) with μ = 2 h3 ≤ λ3, ‖u‖∞ of Eq. (36),
     the mean-square error (33) against δ (and the sampled-data counter-example), e → 0 without the unmodeled
@@ -1390,6 +1463,9 @@ def unmodeled_checks(ctx: Context) -> list[Check]:
         )
     )
     checks.append(u_bounded_check(name, "Eq. 36 with φ3 of Eq. 30", run))
+    # the proof's inequality chain (34) -> (37), on a run that meets (A3): H1 = H2 = 0 (γ1, γ2 -> 0), H3 on
+    lag_only = {k: v for k, v in UNMODELED.items() if k.startswith("h3_")}
+    checks += theorem2_chain_checks(f"{name}.chain", run_loop(ctx, base.with_(unmodeled=lag_only)), theta_star, mu)
 
     # the mean-square error (33) against δ, inside the sampled-data condition, and the counter-example below it
     deltas = (2.5, 5.0, 10.0, 20.0, 40.0)
