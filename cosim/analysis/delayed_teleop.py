@@ -28,11 +28,10 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import control as ct
 import numpy as np
 import scipy.linalg
 
-from .linear import TF, _simplify
+from .linear import TF, _as_tf, _evalfr, _simplify
 
 __all__ = [
     "SampledBlock",
@@ -50,15 +49,6 @@ __all__ = [
     "sampled_static",
     "transparency_error",
 ]
-
-
-def _at(G: TF | float, s: complex) -> complex:
-    """G(s) of a transfer function or a static gain."""
-    return complex(G(s)) if isinstance(G, ct.TransferFunction) else complex(G)
-
-
-def _tf(x: TF | float) -> TF:
-    return x if isinstance(x, ct.TransferFunction) else ct.tf([float(x)], [1.0])
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -94,7 +84,7 @@ def delayed_hybrid_response(
     """
     s = 1j * float(omega)
     E = complex(np.exp(-s * float(T)))
-    zm, zs, cm, cs, c1, c2, c3, c4 = (_at(G, s) for G in (Zm, Zs, Cm, Cs, C1, C2, C3, C4))
+    zm, zs, cm, cs, c1, c2, c3, c4 = (_evalfr(G, s) for G in (Zm, Zs, Cm, Cs, C1, C2, C3, C4))
     D = 1.0 / ((c1 + c3 * (zm + cm)) * E)
     h21 = D * (zs + cs - c3 * c4 * E * E)
     h22 = -D * (1.0 - c3 * c2 * E * E)
@@ -104,13 +94,13 @@ def delayed_hybrid_response(
 def delayed_transmitted_impedance(H: np.ndarray, Ze: TF | float, omega: float) -> complex:
     """``Z_t = (H11 - H12 Ze) / (H21 - H22 Ze)`` at ``s = j omega`` (ERRATA), ``H`` from
     :func:`delayed_hybrid_response` at the same frequency."""
-    ze = _at(Ze, 1j * float(omega))
+    ze = _evalfr(Ze, 1j * float(omega))
     return complex((H[0, 0] - H[0, 1] * ze) / (H[1, 0] - H[1, 1] * ze))
 
 
 def transparency_error(Zt: complex, Ze: TF | float, omega: float) -> float:
     """``|Z_t - Z_e| / |Z_e|`` at ``s = j omega``: zero for a transparent teleoperator (Eq. 63)."""
-    ze = _at(Ze, 1j * float(omega))
+    ze = _evalfr(Ze, 1j * float(omega))
     return float(abs(Zt - ze) / abs(ze))
 
 
@@ -138,7 +128,7 @@ def delayed_four_channel_loop(
     over the round trip ``2T``, ``L = (C4 + C2 Ze)(C1 - C3 Zh) / ((Zm + Cm + Zh)(Zs + Cs + Ze))``, returned with
     common factors cancelled (the factors ``s`` of the impedances ``K/s`` are no roots of the determinant).
     """
-    Zm, Zs, Zh, Ze, Cm, Cs, C1, C2, C3, C4 = (_tf(x) for x in (Zm, Zs, Zh, Ze, Cm, Cs, C1, C2, C3, C4))
+    Zm, Zs, Zh, Ze, Cm, Cs, C1, C2, C3, C4 = (_as_tf(x) for x in (Zm, Zs, Zh, Ze, Cm, Cs, C1, C2, C3, C4))
     forward = _simplify(C4 + C2 * Ze) * _simplify(C1 - C3 * Zh)
     local = _simplify(Zm + Cm + Zh) * _simplify(Zs + Cs + Ze)
     return _simplify(forward / local)
