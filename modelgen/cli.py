@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from collections.abc import Sequence
@@ -34,6 +35,18 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("robot", metavar="ROBOT", help="robot description (.yaml, .yml or .urdf)")
         p.add_argument(
             "--gravity", nargs=3, type=float, metavar=("GX", "GY", "GZ"), help="override the gravity vector (m/s^2)"
+        )
+        p.add_argument(
+            "--lock",
+            action="append",
+            default=[],
+            metavar="JOINT=VALUE",
+            help="URDF: freeze a moving joint at VALUE (rad or m); its links' mass is merged (repeatable)",
+        )
+        p.add_argument(
+            "--tip",
+            metavar="LINK",
+            help="URDF: the chain from the root to LINK; every moving joint off it is frozen (at --lock, else 0)",
         )
 
     derive = sub.add_parser(
@@ -63,7 +76,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Derive the model, then write C99 model functions (D, C, phi, Y, Y_b) and the plant FMU "
         "(FMI 2.0 and/or 3.0 co-simulation) with a manifest of SHA-256 hashes.",
     )
-    gen.add_argument("robot", metavar="ROBOT", help="robot description (.yaml, .yml or .urdf)")
+    robot_args(gen)
     gen.add_argument("--out", metavar="DIR", help="output folder (default generated/<robot>/)")
     gen.add_argument("--fmi", choices=["2", "3", "both"], default="both", help="FMI version(s) (default both)")
     gen.add_argument("--quiet", action="store_true", help="no progress messages")
@@ -166,6 +179,23 @@ def _linearize(args: argparse.Namespace, robot) -> int:
     return 0
 
 
+def _locks(robot: str, items: Sequence[str]) -> dict[str, float]:
+    """``--lock JOINT=VALUE`` options as a dict (a joint named twice is an error)."""
+    locks: dict[str, float] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            number = float(value) if sep and name else math.nan
+        except ValueError:
+            number = math.nan
+        if not math.isfinite(number):
+            raise InputError(robot, "--lock", "JOINT=VALUE with a finite number (rad or m)", item)
+        if name in locks:
+            raise InputError(robot, f"--lock {name}", "each joint locked once", item)
+        locks[name] = number
+    return locks
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``modelgen`` console script."""
     args = _parser().parse_args(argv)
@@ -189,10 +219,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                 args.out, args.fmi, progress=None if args.quiet else print, operator_table=args.operator_table
             )
             return 0
+        gravity = tuple(args.gravity) if getattr(args, "gravity", None) else None
+        lock = _locks(args.robot, args.lock) if hasattr(args, "lock") else {}
         if args.command == "generate":
-            generate(args.robot, args.out, args.fmi, progress=None if args.quiet else print)
+            generate(
+                args.robot, args.out, args.fmi, None if args.quiet else print, gravity=gravity, lock=lock, tip=args.tip
+            )
             return 0
-        robot = load_robot(args.robot, gravity=tuple(args.gravity) if args.gravity else None)
+        robot = load_robot(args.robot, gravity=gravity, lock=lock, tip=args.tip)
         if args.command == "linearize":
             return _linearize(args, robot)
         model = derive(robot)

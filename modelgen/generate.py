@@ -21,7 +21,7 @@ from __future__ import annotations
 import hashlib
 import json
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from .derivation import derive
@@ -90,13 +90,19 @@ def generate(
     out_dir: str | Path | None = None,
     fmi: str = "both",
     progress: Callable[[str], None] | None = None,
+    gravity: tuple[float, float, float] | None = None,
+    lock: Mapping[str, float] | None = None,
+    tip: str | None = None,
 ) -> dict:
-    """Generate C code and FMUs for the robot at ``robot_path``; return the manifest."""
+    """Generate C code and FMUs for the robot at ``robot_path``; return the manifest.
+
+    ``gravity``, ``lock`` and ``tip`` are those of :func:`~modelgen.spec.load_robot`; the manifest records them
+    and the names mapped to C identifiers."""
     say = progress or (lambda _msg: None)
     if fmi not in ("2", "3", "both"):
         raise ValueError("fmi must be '2', '3' or 'both'")
     robot_path = Path(robot_path)
-    robot = load_robot(robot_path)
+    robot = load_robot(robot_path, gravity=gravity, lock=lock, tip=tip)
     out = check_output_folder(out_dir if out_dir is not None else Path("generated") / robot.name)
     versions = [2, 3] if fmi == "both" else [int(fmi)]
     steps = 2 + len(versions)
@@ -116,7 +122,12 @@ def generate(
     for kind in KINDS:
         components.append(trajectory_component(kind, robot.dof, name=f"{robot.name}_trajectory"))
     files = {f"c/{name}": text.encode() for name, text in dynamics_files(robot.name, models.functions).items()}
-    head = {"robot": robot.name, "source": {"path": robot_path.name, "sha256": _sha256(robot_path.read_bytes())}}
+    head: dict = {"robot": robot.name, "source": {"path": robot_path.name, "sha256": _sha256(robot_path.read_bytes())}}
+    options = {"gravity": list(gravity) if gravity else None, "lock": dict(sorted((lock or {}).items())), "tip": tip}
+    if any(options.values()):
+        head["load"] = options
+    if robot.renamed:
+        head["renamed"] = {original: safe for original, safe in robot.renamed}
     return _write_bundle(out, components, fmi, say, 3, steps, files, head)
 
 

@@ -294,10 +294,18 @@ def test_fixed_chain_between_and_after_moving_joints() -> None:
     ]
 
 
-def test_massless_link_is_allowed() -> None:
-    robot = parse_urdf(_urdf('<link name="base"/>' + _joint("j1", "base", "a") + '<link name="a"/>'))
+def test_massless_link_is_allowed_before_one_with_mass() -> None:
+    text = '<link name="base"/>' + _joint("j1", "base", "a") + '<link name="a"/>' + _joint("j2", "a", "b") + _link("b")
+    robot = parse_urdf(_urdf(text))
     assert robot.joints[0].inertial.mass == 0
     assert robot.joints[0].inertial.inertia == (0,) * 6
+
+
+def test_a_joint_that_moves_no_mass_is_refused() -> None:
+    """D would be singular: one line naming the link, not a Cholesky traceback later."""
+    text = '<link name="base"/>' + _joint("j1", "base", "a") + _link("a") + _joint("j2", "a", "b") + '<link name="b"/>'
+    with pytest.raises(RobotSpecError, match=r"link\[b\]\.inertial: expected mass or inertia .*joint j2 moves nothing"):
+        parse_urdf(_urdf(text))
 
 
 # -- (c) inertial origin rotation ----------------------------------------------------------------
@@ -365,7 +373,7 @@ _CHAIN = '<link name="base"/>' + _joint("j1", "base", "a") + _link("a")
 ERROR_CASES = {
     "branching": (
         _CHAIN + _joint("j2", "a", "b") + _link("b") + _joint("j3", "a", "c") + _link("c"),
-        ["link[a]", "serial chain", "j2, j3"],
+        ["link[a]", "serial chain", "--tip", "j2 and j3"],
     ),
     "two_parents": (
         _CHAIN + _link("b") + _joint("j2", "a", "b") + _joint("j3", "base", "b"),
@@ -439,13 +447,13 @@ ERROR_CASES = {
         '<link name="base"/>' + _joint("j1", "base", "arm") + _link("arm", "1", "0.1 0.1 1 0 0 0"),
         ["joints[0].link.inertia", "triangle"],
     ),
-    "joint_name_not_identifier": (
-        '<link name="base"/>' + _joint("elbow-joint", "base", "a") + _link("a"),
-        ["joint[elbow-joint].name", "identifier"],
-    ),
-    "link_name_not_identifier": (
-        '<link name="base"/>' + _joint("j1", "base", "fore arm") + _link("fore arm"),
-        ["link[fore arm].name", "identifier"],
+    "names_that_map_alike": (
+        '<link name="base"/>'
+        + _joint("elbow-joint", "base", "a")
+        + _link("a")
+        + _joint("elbow_joint", "a", "b")
+        + _link("b"),
+        ["joint[elbow_joint].name", "distinct C identifiers", "'elbow_joint', as joint elbow-joint does"],
     ),
     "duplicate_link": (_CHAIN + _link("a"), ["link[a]", "once"]),
     "duplicate_joint": (_CHAIN + _joint("j1", "a", "b") + _link("b"), ["joint[j1]", "once"]),
@@ -485,8 +493,7 @@ def test_errors_name_file_and_field(case: str, tmp_path: Path) -> None:
         ('<robot name="r">\n<link name="a">\n</robot>', ["line 3", "well-formed XML"]),
         ("", ["well-formed XML"]),
         ('<model name="r"/>', ["<root>", "<robot>"]),
-        (_urdf(_CHAIN, name="my-robot"), ["robot.name", "a C identifier", "my-robot"]),
-        (_urdf(_CHAIN).replace('<robot name="r">', "<robot>"), ["robot.name", "a C identifier"]),
+        (_urdf(_CHAIN).replace('<robot name="r">', "<robot>"), ["robot.name", "a robot name"]),
         (
             '<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:property name="l" value="1"/></robot>',
             ["xacro"],
@@ -570,3 +577,48 @@ def test_joint_count_cap() -> None:
     )
     with pytest.raises(RobotSpecError, match=r"robot: expected at most 512 <joint> elements"):
         parse_urdf(_urdf(body))
+
+
+def test_names_that_are_not_identifiers_are_mapped_and_recorded() -> None:
+    text = '<link name="base"/>' + _joint("elbow-joint", "base", "fore arm") + _link("fore arm")
+    robot = parse_urdf(_urdf(text, name="2dof_planar"))
+    assert (robot.name, robot.joints[0].name, robot.joints[0].link_name) == (
+        "robot_2dof_planar",
+        "elbow_joint",
+        "fore_arm",
+    )
+    assert dict(robot.renamed) == {
+        "robot:2dof_planar": "robot_2dof_planar",
+        "joint:elbow-joint": "elbow_joint",
+        "link:fore arm": "fore_arm",
+    }
+    assert parse_urdf(_urdf(text, name="2dof_planar")).renamed == robot.renamed  # deterministic
+
+
+def test_safe_identifier() -> None:
+    from modelgen.spec.urdf import safe_identifier
+
+    assert safe_identifier("ur5 arm", "robot") == "ur5_arm"
+    assert safe_identifier("3link", "link") == "link_3link"
+    assert safe_identifier("int", "joint") == "int_"  # a C keyword
+    assert safe_identifier("_x", "joint") == "joint__x"
+
+
+def test_mimic_joints() -> None:
+    """A mimic joint follows its leader: locked with it (at m q + b), refused while both would move."""
+    mimic = '<mimic joint="j1" multiplier="2" offset="0.1"/>'
+    text = (
+        '<link name="base"/>'
+        + _joint("j1", "base", "a")
+        + _link("a")
+        + _joint("j2", "a", "b").replace("</joint>", mimic + "</joint>")
+        + _link("b")
+    )
+    with pytest.raises(RobotSpecError, match=r"joint\[j2\]\.mimic: expected its leader j1 locked \(--lock j1=VALUE\)"):
+        parse_urdf(_urdf(text))
+    text += _joint("j3", "b", "c") + _link("c")
+    robot = parse_urdf(_urdf(text), lock={"j1": 0.25})
+    assert [j.name for j in robot.joints] == ["j3"]
+    # j1 at 0.25 and j2 at 2 * 0.25 + 0.1 about z: j3's pre is Rz(0.85) (both joints at the origin, axis z)
+    pre = np.array(robot.joints[0].pre.evalf(), dtype=float)
+    np.testing.assert_allclose(pre[:3, :3], _f(tf.rot_z(0.85))[:3, :3], rtol=0, atol=1e-14)

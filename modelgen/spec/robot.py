@@ -134,6 +134,9 @@ class RobotSpec:
     theta: tuple[sp.Expr, ...] | None = None
     description: str = ""
     base: sp.Matrix = field(default_factory=lambda: sp.eye(4))
+    #: ("kind:original", identifier) for every robot, joint or link name of the source file that is not a C
+    #: identifier and was mapped to one (URDF import)
+    renamed: tuple[tuple[str, str], ...] = ()
 
     @property
     def dof(self) -> int:

@@ -1,10 +1,15 @@
-"""Import a URDF serial chain as a :class:`~modelgen.spec.RobotSpec`.
+"""Import a URDF as a serial chain :class:`~modelgen.spec.RobotSpec`.
 
 The file is not trusted: its size is capped, ``<!DOCTYPE``/``<!ENTITY`` are refused before parsing,
-and every number is parsed strictly as a finite decimal and made an exact SymPy number.  Moving joints
-become :class:`~modelgen.spec.Joint` (``pre`` = the fixed joints before them · origin), fixed links are
-merged into their parent; the mapping, the rounding of quarter turns and the inertial origins are in
-docs/urdf.md.
+and every number is parsed strictly as a finite decimal and made an exact SymPy number.
+
+The URDF may be a tree.  Its moving joints, less those locked (``lock``, or every moving joint off the path
+to ``tip``), must lie on one path from the root: they become :class:`~modelgen.spec.Joint` s (``pre`` = the
+rigid joints before them · origin).  Every other link hangs rigidly on the nearest moving link before it,
+through fixed joints and locked joints (at their locked value), and its mass is merged into that link; links
+before the first moving joint are the fixed base.  A mimic joint q_j = m q_i + b whose leader i is locked is
+locked at m q_i + b.  Names that are not C identifiers are mapped to identifiers (``RobotSpec.renamed``).
+The mapping, the rounding of quarter turns and the inertial origins are in docs/urdf.md.
 """
 
 from __future__ import annotations
@@ -12,7 +17,8 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import NoReturn
 
@@ -25,7 +31,7 @@ from .robot import Inertial, Joint, RobotSpec
 from .validation import validate_robot
 from .yaml_robot import MAX_FILE_BYTES, MAX_JOINTS, read_limited
 
-__all__ = ["DEFAULT_GRAVITY", "load_urdf", "merge_bodies", "parse_urdf"]
+__all__ = ["DEFAULT_GRAVITY", "load_urdf", "merge_bodies", "parse_urdf", "safe_identifier"]
 
 DEFAULT_GRAVITY: tuple[sp.Expr, sp.Expr, sp.Expr] = (sp.Integer(0), sp.Integer(0), sp.Rational("-9.81"))
 
@@ -44,19 +50,32 @@ _ANGLE_STEPS = 2  # multiples of pi/2 (quarter turns) are recognised
 _TRIG_DIGITS = 30  # precision of the sines and cosines of other angles
 
 
-def load_urdf(path: str | Path, gravity: Sequence[float | sp.Expr] | None = None) -> RobotSpec:
-    """Load a URDF file describing a serial chain and return a validated :class:`RobotSpec`.
+def load_urdf(
+    path: str | Path,
+    gravity: Sequence[float | sp.Expr] | None = None,
+    lock: Mapping[str, float] | None = None,
+    tip: str | None = None,
+) -> RobotSpec:
+    """Load a URDF file and return a validated serial-chain :class:`RobotSpec`.
 
     ``gravity`` overrides the gravity vector in the world (= root link) frame;
-    the default is (0, 0, −9.81) m/s².  Errors raise
+    the default is (0, 0, −9.81) m/s².  ``lock`` freezes moving joints at the given
+    values (rad or m); ``tip`` selects the chain from the root to that link and
+    freezes every moving joint off it (at its ``lock`` value, else 0).  Errors raise
     :class:`~modelgen.errors.RobotSpecError` naming the file and the field.
     """
     path = Path(path)
     source = str(path)
-    return parse_urdf(read_limited(path, source), source, gravity=gravity)
+    return parse_urdf(read_limited(path, source), source, gravity=gravity, lock=lock, tip=tip)
 
 
-def parse_urdf(text: str, source: str = "<string>", gravity: Sequence[float | sp.Expr] | None = None) -> RobotSpec:
+def parse_urdf(
+    text: str,
+    source: str = "<string>",
+    gravity: Sequence[float | sp.Expr] | None = None,
+    lock: Mapping[str, float] | None = None,
+    tip: str | None = None,
+) -> RobotSpec:
     """Parse URDF text (see :func:`load_urdf`); ``source`` names it in error messages."""
     if len(text) > MAX_FILE_BYTES:
         raise RobotSpecError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", f"{len(text)} characters")
@@ -71,7 +90,22 @@ def parse_urdf(text: str, source: str = "<string>", gravity: Sequence[float | sp
     except ET.ParseError as exc:
         line = exc.position[0] if getattr(exc, "position", None) else "?"
         raise RobotSpecError(source, f"line {line}", "well-formed XML", str(exc)) from None
-    return _Importer(source).build(root, gravity)
+    return _Importer(source).build(root, gravity, dict(lock or {}), tip)
+
+
+_KIND_PREFIX = {"robot": "robot", "joint": "joint", "link": "link"}
+
+
+def safe_identifier(name: str, kind: str) -> str:
+    """A C identifier for a URDF name, deterministically: every character other than a letter, digit or ``_``
+    becomes ``_``; a name that does not start with a letter gets the prefix ``<kind>_``; a C keyword or
+    standard-library name gets a trailing ``_``."""
+    safe = re.sub(r"[^A-Za-z0-9_]", "_", name)
+    if not re.match(r"[A-Za-z]", safe):
+        safe = f"{_KIND_PREFIX[kind]}_{safe}"
+    if not is_identifier(safe) and is_identifier(safe + "_"):
+        safe += "_"
+    return safe
 
 
 class _Link:
@@ -80,6 +114,7 @@ class _Link:
         self.element = element
         self.parent: ET.Element | None = None
         self.children: list[ET.Element] = []
+        self.depth = 0
 
 
 class _Importer:
@@ -124,30 +159,76 @@ class _Importer:
         return tf.origin(xyz, rpy)
 
     # -- structure ---------------------------------------------------------------
-    def build(self, root: ET.Element, gravity: Sequence[float | sp.Expr] | None) -> RobotSpec:
+    def build(
+        self, root: ET.Element, gravity: Sequence[float | sp.Expr] | None, lock: dict[str, float], tip: str | None
+    ) -> RobotSpec:
         if root.tag != "robot":
             self.fail("<root>", "a <robot> element", f"<{root.tag}>")
         for element in root.iter():
             if isinstance(element.tag, str) and element.tag.startswith("{") and "xacro" in element.tag:
                 self.fail(f"<{element.tag.split('}')[-1]}>", "a plain URDF (expand xacro macros first)", "xacro")
         name = root.get("name")
-        if not is_identifier(name):
-            self.fail("robot.name", "a C identifier (letter, then letters/digits/_)", repr(name))
+        if not name:
+            self.fail("robot.name", "a robot name", "nothing")
+        self.renamed: dict[str, str] = {}
         links = self.links(root)
         joints = self.joints(root, links)
-        chain = self.chain(links, joints)
-        spec_joints = self.convert(chain, links)
+        chain, locked = self.select(links, joints, lock, tip)
+        spec_joints = self.check_names(name, self.convert(chain, links, locked))
         robot = RobotSpec(
-            name=name,  # type: ignore[arg-type]
+            name=self.renamed.get(f"robot:{name}", name),  # type: ignore[arg-type]
             joints=spec_joints,
             gravity=self.gravity(gravity),
             parameters={},
             source=self.source,
             regressor="standard",
             description=f"imported from URDF {self.source}",
+            renamed=tuple(sorted((k, v) for k, v in self.renamed.items())),
         )
         validate_robot(robot, allow_massless=True)
+        self.check_inertia(robot)
         return robot
+
+    def check_names(self, robot: str, spec_joints: tuple[Joint, ...]) -> tuple[Joint, ...]:
+        """Map the robot's, the moving joints' and their links' names to identifiers; two that map alike fail."""
+        owners: dict[str, str] = {}
+        for kind, original in [("robot", robot)] + [
+            item for j in spec_joints for item in (("joint", j.name), ("link", j.link_name))
+        ]:
+            safe = original if is_identifier(original) else safe_identifier(original, kind)
+            if safe != original:
+                self.renamed[f"{kind}:{original}"] = safe
+            if kind != "robot":  # joints and links are separate name spaces (a joint may share its link's name)
+                clash = owners.get(f"{kind}:{safe}")
+                if clash is not None and clash != f"{kind}:{original}":
+                    self.fail(
+                        f"{kind}[{original}].name",
+                        "names that map to distinct C identifiers",
+                        f"{safe!r}, as {clash.replace(':', ' ')} does",
+                    )
+                owners[f"{kind}:{safe}"] = f"{kind}:{original}"
+
+        def mapped(kind: str, original: str) -> str:
+            return self.renamed.get(f"{kind}:{original}", original)
+
+        return tuple(
+            replace(j, name=mapped("joint", j.name), link_name=mapped("link", j.link_name)) for j in spec_joints
+        )
+
+    def check_inertia(self, robot: RobotSpec) -> None:
+        """Every moving joint must move some mass or inertia, else D is singular."""
+        carried = sp.Integer(0)
+        for joint in reversed(robot.joints):
+            inertial = joint.inertial
+            carried += abs(inertial.mass) + sum(abs(x) for x in inertial.inertia)
+            if carried == 0:
+                original = next((k for k, v in self.renamed.items() if v == joint.link_name), joint.link_name)
+                self.fail(
+                    f"link[{original.split(':')[-1]}].inertial",
+                    f"mass or inertia on this link or a link after it (joint {joint.name} moves nothing: "
+                    "D(q) would be singular)",
+                    "none",
+                )
 
     def links(self, root: ET.Element) -> dict[str, _Link]:
         links: dict[str, _Link] = {}
@@ -179,8 +260,6 @@ class _Importer:
                 self.fail(f"{field}.type", "revolute, continuous, prismatic or fixed", _UNSUPPORTED[jtype])
             if jtype not in _MOVING and jtype != "fixed":
                 self.fail(f"{field}.type", "revolute, continuous, prismatic or fixed", repr(jtype))
-            if element.find("mimic") is not None:
-                self.fail(f"{field}.mimic", "no <mimic> (coupled joints are not supported)", "a mimic joint")
             ends = []
             for role in ("parent", "child"):
                 sub = element.find(role)
@@ -203,35 +282,165 @@ class _Importer:
             links[child].parent = element
             links[parent].children.append(element)
             joints[name] = element  # type: ignore[index]
+        for name, element in joints.items():
+            mimic = element.find("mimic")
+            if mimic is not None:
+                leader = mimic.get("joint")
+                if leader not in joints or joints[leader].get("type") not in _MOVING:
+                    self.fail(f"joint[{name}].mimic.joint", "the name of a moving joint", repr(leader))
         return joints
 
-    def chain(self, links: dict[str, _Link], joints: dict[str, ET.Element]) -> list[ET.Element]:
-        """The joints ordered from the root link to the tip."""
-        for link in links.values():
-            if len(link.children) > 1:
-                names = ", ".join(str(j.get("name")) for j in link.children)
-                self.fail(f"link[{link.name}]", "at most one child joint (a serial chain, not a tree)", names)
+    def mimic(self, element: ET.Element) -> tuple[str, float, float] | None:
+        """(leader, multiplier, offset) of a mimic joint: q = multiplier q_leader + offset."""
+        mimic = element.find("mimic")
+        if mimic is None:
+            return None
+        field = f"joint[{element.get('name')}].mimic"
+        m = self.floats(mimic.get("multiplier", "1"), f"{field}.multiplier", 1)[0]
+        b = self.floats(mimic.get("offset", "0"), f"{field}.offset", 1)[0]
+        return str(mimic.get("joint")), m, b
+
+    def select(
+        self, links: dict[str, _Link], joints: dict[str, ET.Element], lock: dict[str, float], tip: str | None
+    ) -> tuple[list[ET.Element], dict[str, float]]:
+        """The joints from the root link to the end of the chain, and the value of every locked moving joint.
+
+        Without ``tip`` the moving joints that are not locked must lie on one path from the root; with ``tip`` the
+        path is the one to that link, and every moving joint off it is locked (at its ``lock`` value, else 0)."""
         roots = [link.name for link in links.values() if link.parent is None]
         if not roots:
             self.fail("robot", "exactly one root link", "none (the joints form a cycle)")
         if len(roots) > 1:
             self.fail("robot", "exactly one root link (all links connected)", "roots " + ", ".join(roots))
-        ordered: list[ET.Element] = []
-        current = links[roots[0]]
-        while current.children:
-            joint = current.children[0]
-            ordered.append(joint)
-            current = links[joint.find("child").get("link")]  # type: ignore[union-attr,index]
-        if len(ordered) != len(joints):
-            rest = sorted(set(joints) - {str(j.get("name")) for j in ordered})
-            self.fail("robot", "a chain without cycles", "joints in a cycle: " + ", ".join(rest))
-        return ordered
+        # depth-first order from the root (children in file order); a cycle leaves joints unvisited
+        order: list[ET.Element] = []
+        stack = [links[roots[0]]]
+        while stack:
+            link = stack.pop()
+            for joint in reversed(link.children):
+                child = links[str(joint.find("child").get("link"))]  # type: ignore[union-attr]
+                child.depth = link.depth + 1
+                stack.append(child)
+            order.extend(link.children)
+        if len(order) != len(joints):
+            rest = sorted(set(joints) - {str(j.get("name")) for j in order})
+            self.fail("robot", "a tree without cycles", "joints in a cycle: " + ", ".join(rest))
+        for name, value in lock.items():
+            if name not in joints or joints[name].get("type") not in _MOVING:
+                self.fail(f"--lock {name}", "the name of a moving joint of the URDF", repr(name))
+            if not math.isfinite(value):
+                self.fail(f"--lock {name}", "a finite value (rad or m)", repr(value))
+
+        def path_to(link_name: str) -> list[ET.Element]:
+            path = []
+            link = links[link_name]
+            while link.parent is not None:
+                path.append(link.parent)
+                link = links[str(link.parent.find("parent").get("link"))]  # type: ignore[union-attr]
+            return path[::-1]
+
+        if tip is not None:
+            if tip not in links:
+                self.fail("--tip", "the name of a link of the URDF", repr(tip))
+            chain = path_to(tip)
+            on_path = {str(j.get("name")) for j in chain}
+            moving = [j for j in chain if j.get("type") in _MOVING and str(j.get("name")) not in lock]
+        else:
+            moving = [j for j in order if j.get("type") in _MOVING and str(j.get("name")) not in lock]
+            moving.sort(key=lambda j: links[str(j.find("child").get("link"))].depth)  # type: ignore[union-attr]
+            chain = path_to(str(moving[-1].find("child").get("link"))) if moving else []  # type: ignore[union-attr]
+            on_path = {str(j.get("name")) for j in chain}
+            for joint in moving:
+                if str(joint.get("name")) not in on_path:
+                    other = moving[-1]
+                    branch = self.branch_point(links, joint, other)
+                    self.fail(
+                        f"link[{branch}]",
+                        "one moving branch (a serial chain): select an arm with --tip LINK or freeze joints with "
+                        "--lock JOINT=VALUE",
+                        f"moving joints {joint.get('name')} and {other.get('name')} in different branches",
+                    )
+        locked: dict[str, float] = {}
+        for joint in order:
+            name = str(joint.get("name"))
+            if joint.get("type") not in _MOVING or (name in on_path and name not in lock):
+                continue
+            locked[name] = float(lock.get(name, 0.0))
+        # a mimic joint follows its leader: locked with it at m q + b, and never moving while its leader is locked
+        for joint in order:
+            name, mimic = str(joint.get("name")), self.mimic(joint)
+            if mimic is None or joint.get("type") not in _MOVING:  # a mimic on a fixed joint has no effect
+                continue
+            leader, m, b = mimic
+            if leader in locked:
+                if name not in lock:
+                    locked[name] = m * locked[leader] + b
+            elif name not in lock:
+                self.fail(
+                    f"joint[{name}].mimic",
+                    f"its leader {leader} locked (--lock {leader}=VALUE) or the joint off the chain (--tip); "
+                    "coupled moving joints are not supported",
+                    "a mimic joint on the chain",
+                )
+        return chain, locked
+
+    def branch_point(self, links: dict[str, _Link], a: ET.Element, b: ET.Element) -> str:
+        """The last link that the paths from the root to joints ``a`` and ``b`` share."""
+
+        def ancestors(joint: ET.Element) -> list[str]:
+            names = []
+            link = links[str(joint.find("parent").get("link"))]  # type: ignore[union-attr]
+            while True:
+                names.append(link.name)
+                if link.parent is None:
+                    return names
+                link = links[str(link.parent.find("parent").get("link"))]  # type: ignore[union-attr]
+
+        of_b = set(ancestors(b))
+        return next(name for name in ancestors(a) if name in of_b)
 
     # -- conversion --------------------------------------------------------------
-    def convert(self, chain: list[ET.Element], links: dict[str, _Link]) -> tuple[Joint, ...]:
-        moving = [j for j in chain if j.get("type") in _MOVING]
+    def rigid(self, element: ET.Element, locked: dict[str, float]) -> sp.Matrix:
+        """The transform of a fixed joint, or of a moving joint locked at its value (origin · motion)."""
+        field = f"joint[{element.get('name')}]"
+        T = self.origin(element, field)
+        if element.get("type") == "fixed":
+            return T
+        value = locked[str(element.get("name"))]
+        if value == 0:
+            return T
+        axis = sp.Matrix(self.axis(element, field))
+        if element.get("type") == "prismatic":
+            v = to_sympy_number(value)
+            return T * tf.translation(*(axis * v))
+        angle = _angle(value)
+        c, s_ = sp.cos(angle), sp.sin(angle)
+        cross = sp.Matrix([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        R = (c * sp.eye(3) + s_ * cross + (1 - c) * axis * axis.T).applyfunc(sp.expand)
+        M = sp.eye(4)
+        M[:3, :3] = R
+        return T * M
+
+    def hanging(
+        self, link: _Link, T: sp.Matrix, links: dict[str, _Link], locked: dict[str, float], skip: ET.Element | None
+    ) -> list[tuple[sp.Expr, sp.Matrix, sp.Matrix]]:
+        """The bodies of ``link`` and of everything rigidly hung on it (all its subtree but ``skip``'s), each in
+        the frame that ``T`` maps ``link``'s frame to."""
+        bodies = []
+        body = self.inertial(link)
+        if body is not None:
+            bodies.append(_transform_body(body, T) if T != sp.eye(4) else body)
+        for joint in link.children:
+            if joint is skip:
+                continue
+            child = links[str(joint.find("child").get("link"))]  # type: ignore[union-attr]
+            bodies += self.hanging(child, T * self.rigid(joint, locked), links, locked, None)
+        return bodies
+
+    def convert(self, chain: list[ET.Element], links: dict[str, _Link], locked: dict[str, float]) -> tuple[Joint, ...]:
+        moving = [j for j in chain if j.get("type") in _MOVING and str(j.get("name")) not in locked]
         if not moving:
-            self.fail("robot", "at least one revolute, continuous or prismatic joint", "only fixed joints")
+            self.fail("robot", "at least one revolute, continuous or prismatic joint that is not locked", "none")
         if len(moving) > MAX_JOINTS:
             self.fail("robot", f"at most {MAX_JOINTS} moving joints", f"{len(moving)}")
         result: list[Joint] = []
@@ -240,45 +449,31 @@ class _Importer:
         acc = sp.eye(4)
         pending: dict | None = None
         bodies: list[tuple[sp.Expr, sp.Matrix, sp.Matrix]] = []
-        for element in chain:
+        for k, element in enumerate(chain):
             name = str(element.get("name"))
             field = f"joint[{name}]"
             child = links[str(element.find("child").get("link"))]  # type: ignore[union-attr]
-            T = self.origin(element, field)
-            jtype = str(element.get("type"))
-            if jtype == "fixed":
-                acc = acc * T
+            after = chain[k + 1] if k + 1 < len(chain) else None
+            if element.get("type") == "fixed" or name in locked:
+                acc = acc * self.rigid(element, locked)
                 if pending is not None:
-                    body = self.inertial(child)
-                    if body is not None:
-                        bodies.append(_transform_body(body, acc))
+                    bodies += self.hanging(child, acc, links, locked, after)
                 continue
             if pending is not None:
                 result.append(_finish(pending, bodies))
-            if not is_identifier(name):
-                self.fail(
-                    f"{field}.name",
-                    "an identifier (letter, then letters/digits/_; it becomes a C name)",
-                    name,
-                )
-            if not is_identifier(child.name):
-                self.fail(
-                    f"link[{child.name}].name",
-                    "an identifier (letter, then letters/digits/_; it becomes a C name)",
-                    child.name,
-                )
+            jtype = str(element.get("type"))
             pending = {
                 "name": name,
                 "type": _MOVING[jtype],
-                "pre": acc * T,
+                "pre": acc * self.origin(element, field),
                 "axis": self.axis(element, field),
                 "link_name": child.name,
                 "limits": self.limits(element, field, jtype),
             }
             acc = sp.eye(4)
-            body = self.inertial(child)
-            bodies = [body] if body is not None else []
+            bodies = self.hanging(child, acc, links, locked, after)
         assert pending is not None
+        # what hangs after the chain's last joint (a tip frame, a tool) belongs to the last moving link already
         result.append(_finish(pending, bodies))
         return tuple(result)
 
