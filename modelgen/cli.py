@@ -127,6 +127,10 @@ def _parser() -> argparse.ArgumentParser:
         "controller", metavar="CONTROLLER", help="e.g. slotine_li, trajectory_quintic, teleop_adaptive_slave"
     )
     exp.add_argument("--robot", metavar="ROBOT", help="robot file (manipulator controllers, trajectories)")
+    exp.add_argument(
+        "--lock", action="append", default=[], metavar="JOINT=VALUE", help="URDF robot: freeze a joint (repeatable)"
+    )
+    exp.add_argument("--tip", metavar="LINK", help="URDF robot: the chain from the root to LINK")
     exp.add_argument("--target", default="host", help="host (default), aarch64-linux or cortex-m4f")
     exp.add_argument("--precision", default=None, help="double (default; single on cortex-m4f) or single")
     exp.add_argument(
@@ -209,7 +213,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             if precision is None:
                 precision = TARGETS[args.target].precisions[0] if args.target in TARGETS else "double"
             made = export_controller(
-                args.controller, args.robot, args.target, precision, args.out, progress=None if args.quiet else print
+                args.controller,
+                args.robot,
+                args.target,
+                precision,
+                args.out,
+                progress=None if args.quiet else print,
+                lock=_locks(args.robot or "modelgen export", args.lock),
+                tip=args.tip,
             )
             if args.quiet:
                 print(made.folder)

@@ -622,3 +622,12 @@ def test_mimic_joints() -> None:
     # j1 at 0.25 and j2 at 2 * 0.25 + 0.1 about z: j3's pre is Rz(0.85) (both joints at the origin, axis z)
     pre = np.array(robot.joints[0].pre.evalf(), dtype=float)
     np.testing.assert_allclose(pre[:3, :3], _f(tf.rot_z(0.85))[:3, :3], rtol=0, atol=1e-14)
+
+
+def test_parameters_of_renamed_links_name_the_urdf_link() -> None:
+    """The plant FMU's parameter descriptions come from parametrize: a mapped name shows its URDF original."""
+    from modelgen.spec import parametrize
+
+    text = '<link name="base"/>' + _joint("elbow-joint", "base", "fore arm") + _link("fore arm")
+    params = parametrize(parse_urdf(_urdf(text))).parameters
+    assert params["fore_arm_mass"].description == "mass of fore_arm (URDF link 'fore arm')"

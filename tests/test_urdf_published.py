@@ -172,3 +172,15 @@ def test_cli_lock_tip_and_the_manifest(tmp_path, capsys) -> None:
     assert manifest["robot"] == "robot_2dof_planar"
     assert manifest["renamed"] == {"robot:2dof_planar": "robot_2dof_planar"}
     assert manifest["load"] == {"gravity": None, "lock": {"joint2": 0.3}, "tip": None}
+
+
+def test_export_takes_lock_and_tip(tmp_path) -> None:
+    """`modelgen export pd` of the double pendulum with joint2 frozen: a one-joint controller (q[0] only)."""
+    from modelgen.cli import main
+
+    pendulum = str(_robots_dir() / "double_pendulum_description/urdf/double_pendulum.urdf")
+    out = tmp_path / "pd"
+    assert main(["export", "pd", "--robot", pendulum, "--lock", "joint2=0.3", "--out", str(out), "--quiet"]) == 0
+    readme = (out / "README.md").read_text()
+    assert "`q[0]`" in readme and "`q[1]`" not in readme
+    assert json.loads((out / "manifest.json").read_text())["export"]["library"] == "robot_2dof_planar_pd"

@@ -15,7 +15,7 @@ import re
 import shutil
 import subprocess
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -186,12 +186,15 @@ def export_controller(
     precision: str = "double",
     out: str | Path | None = None,
     progress: Callable[[str], None] | None = None,
+    lock: Mapping[str, float] | None = None,
+    tip: str | None = None,
 ) -> Export:
-    """Export controller ``name`` (one of :data:`~.registry.CONTROLLERS`) for ``target`` into ``out``."""
+    """Export controller ``name`` (one of :data:`~.registry.CONTROLLERS`) for ``target`` into ``out``;
+    ``lock``/``tip`` select the arm of a URDF robot (:func:`~modelgen.spec.load_robot`)."""
     check_choices(name, target, precision)
     if out is not None:
         check_output_folder(out)  # before the closed loop is co-simulated
-    recorded = prepare(name, robot, progress)
+    recorded = prepare(name, robot, progress, lock, tip)
     return write_export(recorded, target, precision, out, progress)
 
 
@@ -205,7 +208,13 @@ def check_choices(name: str, target: str, precision: str) -> None:
         raise ExportError("modelgen export", "--precision", f"{' or '.join(spec.precisions)} for {target}", precision)
 
 
-def prepare(name: str, robot: str | Path | None = None, progress: Callable[[str], None] | None = None) -> Recorded:
+def prepare(
+    name: str,
+    robot: str | Path | None = None,
+    progress: Callable[[str], None] | None = None,
+    lock: Mapping[str, float] | None = None,
+    tip: str | None = None,
+) -> Recorded:
     """The component of controller ``name`` and its vectors, recorded from its FMU in the closed loop."""
     say = progress or (lambda _msg: None)
     _choice("CONTROLLER", name, CONTROLLERS)
@@ -214,7 +223,7 @@ def prepare(name: str, robot: str | Path | None = None, progress: Callable[[str]
         if robot is None:
             raise ExportError("modelgen export", "--robot", f"a robot file for {name}", "none")
         say(f"deriving {robot}")
-        models = RobotModels.derive(load_robot(robot))
+        models = RobotModels.derive(load_robot(robot, lock=lock, tip=tip))
     elif robot is not None:
         raise ExportError("modelgen export", "--robot", f"no robot for {name} (a 1-DOF teleoperation law)", str(robot))
     component = component_of(name, models)

@@ -44,6 +44,13 @@ def parametrize(robot: RobotSpec) -> RobotSpec:
     params = dict(robot.parameters)
     taken = set(params)
     joints = []
+    # the source file's own names, where they were mapped to identifiers (URDF import)
+    source_names = {(key.split(":", 1)[0], safe): key.split(":", 1)[1] for key, safe in robot.renamed}
+
+    def named(kind: str, name: str) -> str:
+        original = source_names.get((kind, name))
+        return name if original is None else f"{name} (URDF {kind} {original!r})"
+
     for joint in robot.joints:
         inertial = joint.inertial
         values = [inertial.mass, *inertial.com, *inertial.inertia]
@@ -51,7 +58,9 @@ def parametrize(robot: RobotSpec) -> RobotSpec:
         for (suffix, unit), value in zip(INERTIAL_FIELDS, values):
             if sp.sympify(value).is_number:
                 name = _unique(f"{joint.link_name}_{suffix}", taken)
-                params[name] = Parameter(name, float(value), unit=unit, description=f"{suffix} of {joint.link_name}")
+                params[name] = Parameter(
+                    name, float(value), unit=unit, description=f"{suffix} of {named('link', joint.link_name)}"
+                )
                 new.append(params[name].symbol)
             else:
                 new.append(value)
@@ -63,7 +72,9 @@ def parametrize(robot: RobotSpec) -> RobotSpec:
                 value = getattr(actuator, key)
                 if sp.sympify(value).is_number:
                     name = _unique(f"{joint.name}_{key}", taken)
-                    params[name] = Parameter(name, float(value), unit=unit, description=f"motor {key} of {joint.name}")
+                    params[name] = Parameter(
+                        name, float(value), unit=unit, description=f"motor {key} of {named('joint', joint.name)}"
+                    )
                     fields[key] = params[name].symbol
                 else:
                     fields[key] = value
