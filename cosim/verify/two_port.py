@@ -459,8 +459,9 @@ class Growth:
 
 
 def free_response(ctx: Context, arch: Architecture) -> Growth:
-    """Kick the master (v_m(0) = KICK, F_h* = 0) between LIGHT_OPERATOR and SPRING at h = H_MAX and H_MAX/2; fit the
-    envelope of v_m (``signals.envelope_rate``) once the other modes have decayed by 10⁴ relative to the slowest."""
+    """Kick the master (v_m(0) = KICK, F_h* = 0) between LIGHT_OPERATOR and SPRING at h = H_MAX, H_MAX/2 and
+    H_MAX/4; fit the envelope of v_m (``signals.envelope_rate``) once the other modes have decayed by 10⁴ relative
+    to the slowest."""
     poles = arch.poles(LIGHT_OPERATOR, SPRING)
     dominant = complex(poles[0])
     if abs(dominant.imag) <= 1e-9 * abs(dominant):
@@ -825,7 +826,7 @@ def plot_architecture(
         color="C1",
         lw=0.6,
         alpha=0.6,
-        label=f"co-simulation |v_m| (h = {growth.step * 500:g} ms)",
+        label=f"co-simulation |v_m| (h = {growth.step * 250:g} ms)",
     )
     mask = t >= growth.start
     peak_t, peak_v = peaks(t[mask], v[mask])
