@@ -215,9 +215,8 @@ def _check(args: argparse.Namespace) -> int:
                 print(c.line(), flush=True)
             if result.error:
                 print(f"FAIL {result.group.name}: the group did not run: {result.error}", flush=True)
-            failed = sum(1 for c in result.checks if not c.passed) + (1 if result.error else 0)
             print(
-                f"-- {result.group.name}: {len(result.checks)} checks, {failed} failed, {result.seconds:.1f} s",
+                f"-- {result.group.name}: {len(result.checks)} checks, {result.failed} failed, {result.seconds:.1f} s",
                 flush=True,
             )
 
@@ -230,7 +229,7 @@ def _check(args: argparse.Namespace) -> int:
         print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
         return 2
     checks = [c for r in results for c in r.checks]
-    failed = sum(1 for c in checks if not c.passed) + sum(1 for r in results if r.error)
+    failed = sum(r.failed for r in results)
     seconds = sum(r.seconds for r in results)
     print(f"{len(checks)} checks, {failed} failed, {seconds:.0f} s -> {path}")
     return 1 if failed else 0

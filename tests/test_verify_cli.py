@@ -4,6 +4,7 @@ report, its figure), and the exit status and report of failing checks and of a g
 from __future__ import annotations
 
 import math
+import os
 import re
 import shutil
 
@@ -85,3 +86,6 @@ def test_failures_and_broken_groups_exit_1_and_are_reported(tmp_path, capsys, mo
     assert printed.strip().splitlines()[-1].startswith("2 checks, 2 failed")
     md = (out / "check.md").read_text()
     assert md.count("❌ FAIL") == 1 and "The group failed to run" in md
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (out / "check.md").stat().st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's private 0600

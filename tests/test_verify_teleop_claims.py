@@ -7,6 +7,7 @@ import pytest
 
 from cosim.verify import teleop_claims as tc
 from cosim.verify.check import Context
+from cosim.verify.signals import cumulative_integral
 
 QUICK = [g for g in tc.GROUPS if g.quick]
 
@@ -37,7 +38,7 @@ def test_lyapunov_identity_without_B_fails(check_fmus, monkeypatch):
 
     def without_b(run):
         t, s, V = run.time, run["controller.s"], run["controller.V"]
-        predicted = V[0] - tc.trapezoid_cumulative(t, run.parameters["controller"]["KD"] * s * s)
+        predicted = V[0] - cumulative_integral(t, run.parameters["controller"]["KD"] * s * s)
         return V - predicted, float(V[0] - V[-1])
 
     monkeypatch.setattr(tc, "adaptive_lyapunov_deviation", without_b)

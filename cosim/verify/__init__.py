@@ -42,8 +42,13 @@ class GroupResult:
     error: str = ""  # the group raised: its checks could not be computed (counts as a failure)
 
     @property
+    def failed(self) -> int:
+        """The failed checks, and 1 for a group that raised."""
+        return sum(1 for c in self.checks if not c.passed) + (1 if self.error else 0)
+
+    @property
     def passed(self) -> bool:
-        return not self.error and all(c.passed for c in self.checks)
+        return self.failed == 0
 
 
 def select(only: Sequence[str] = (), quick: bool = False) -> list[Group]:

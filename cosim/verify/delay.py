@@ -59,6 +59,7 @@ from ..analysis.linear import (
 from ..master import Result
 from . import signals
 from .check import Check, Context, Group, at_least, at_most, close
+from .figures import pyplot, save
 from .systems import simulate
 
 H = 1e-3  # macro step (s) of scenarios (d) and (f)
@@ -473,18 +474,9 @@ def root_on_axis_checks(prefix: str, what: str, loop: TF, margin: float) -> list
 # figures
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _envelope_figure(path: Path, cases: list[tuple[str, Oscillation]]) -> None:
     """The master velocity (markers) and the envelopes ±A e^{σt} of the continuous and sampled roots (lines)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(len(cases), 1, figsize=(8, 3.2 * len(cases)), squeeze=False)
     for ax, (label, o) in zip(axes[:, 0], cases):
         keep = o.time <= o.window.stop
@@ -511,13 +503,12 @@ def _envelope_figure(path: Path, cases: list[tuple[str, Oscillation]]) -> None:
         ax.legend(loc="lower left" if o.continuous.real > 0 else "upper right", fontsize=7)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def _energy_figure(path: Path, runs: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]) -> None:
     """Channel energy E(t) of the wave runs (markers) and the wave energy in transit (lines), after the push."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4.6))
     for k, (T, t, E, transit) in enumerate(runs):
         after = np.flatnonzero(t > T_PUSH)
@@ -532,13 +523,12 @@ def _energy_figure(path: Path, runs: list[tuple[float, np.ndarray, np.ndarray, n
     ax.legend(fontsize=7, ncol=2, loc="upper left")
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def _transparency_figure(path: Path, theory: dict, measured: dict, margin: float) -> None:
     """|Z_t − Z_e| / |Z_e| against the delay: continuous theory (lines), co-simulation (markers)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4.2))
     for k, f in enumerate(theory):
         T, e = theory[f]
@@ -554,8 +544,7 @@ def _transparency_figure(path: Path, theory: dict, measured: dict, margin: float
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def _with_figure(checks: list[Check], figure: str) -> list[Check]:

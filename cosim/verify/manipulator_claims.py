@@ -11,6 +11,8 @@ import numpy as np
 
 from ..master import Result
 from .check import Check, Context, Group, at_least, at_most, close
+from .figures import pyplot, save
+from .signals import cumulative_integral
 from .systems import simulate
 
 ROBOT = "planar2"
@@ -313,11 +315,6 @@ def lyapunov_budget(run: Run, rate: np.ndarray, theta_star: np.ndarray | None, s
     )
 
 
-def running_integral(t: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """∫_0^t x dt at every sample (trapezoid)."""
-    return np.concatenate([[0.0], np.cumsum(0.5 * (x[1:] + x[:-1]) * np.diff(t))])
-
-
 def error_bound_from_tail(run: Run, window: float, jumps: np.ndarray) -> np.ndarray:
     """The bound on |e_i(t)| that V̇ = −sᵀK_Ds gives, at every t ≥ window (NaN before):
     e = e^{−Λ(t−t1)} e(t1) + ∫ e^{−Λ(t−τ)} s dτ and Cauchy–Schwarz with ∫_{t1}^{t} s_i² ≤ (V(t1) − V(t) + slack)/K_Di
@@ -388,20 +385,13 @@ def sign_flip_rate(x: np.ndarray) -> np.ndarray:
 
 
 def figure_axes(rows: int, cols: int, size: tuple[float, float]):
-    """A matplotlib figure with the Agg backend (no display)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(rows, cols, figsize=size, squeeze=False)
-    return plt, fig, axes
+    """(figure, axes array) of a matplotlib figure on the Agg backend (no display)."""
+    return pyplot().subplots(rows, cols, figsize=size, squeeze=False)
 
 
-def _save(plt, fig, path) -> None:
+def _save(fig, path) -> None:
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -611,8 +601,8 @@ def slotine_li_checks(ctx: Context) -> list[Check]:
 
 
 def _slotine_li_figure(path, run: Run, mismatch: Run, bound: np.ndarray, rate_pred, rate_other, rate) -> None:
-    plt, fig, ax = figure_axes(2, 2, (11, 7.5))
-    lost = running_integral(run.t, quadratic(run.s, KD))
+    fig, ax = figure_axes(2, 2, (11, 7.5))
+    lost = cumulative_integral(run.t, quadratic(run.s, KD))
     held = np.concatenate([[0.0], np.cumsum(run.h / 2 * hold_jumps(run, PAYLOAD.theta()))])
     every = max(1, len(run.t) // 60)
     a = ax[0, 0]
@@ -640,7 +630,7 @@ def _slotine_li_figure(path, run: Run, mismatch: Run, bound: np.ndarray, rate_pr
     a.set(xlabel="k (θ_k of Eq. 10)", ylabel="least-squares ratio [–]", title="Γ convention (Γ unequal)")
     a.legend(fontsize=8)
     a = ax[1, 1]
-    lost_m = running_integral(mismatch.t, quadratic(mismatch.s, KD))
+    lost_m = cumulative_integral(mismatch.t, quadratic(mismatch.s, KD))
     d_model = quadratic(mismatch.s, inertia(UNLOADED, mismatch.q) - inertia(PAYLOAD, mismatch.q)) / 2
     offset = (mismatch.theta_hat - mismatch.theta_hat[0]) @ (GAMMA * (PAYLOAD.theta() - UNLOADED.theta()))
     a.plot(mismatch.t, offset + d_model - d_model[0], "k-", label="(θ*−θ_c)ᵀΓΔθ̂ + Δ½sᵀ(D_c−D)s (predicted)")
@@ -655,7 +645,7 @@ def _slotine_li_figure(path, run: Run, mismatch: Run, bound: np.ndarray, rate_pr
     )
     a.set(xlabel="t [s]", ylabel="[J]", title="counter-example: controller's model ≠ plant")
     a.legend(fontsize=8)
-    _save(plt, fig, path)
+    _save(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -878,11 +868,11 @@ def sigma_checks(ctx: Context) -> list[Check]:
 
 
 def _sigma_figure(path, run: Run, budget: Budget, gains, errors, good: Run, bad: Run, e_pred) -> None:
-    plt, fig, ax = figure_axes(1, 3, (15, 4.5))
+    fig, ax = figure_axes(1, 3, (15, 4.5))
     rate = robust_rate(run, PAYLOAD.theta())
     every = max(1, len(run.t) // 60)
     a = ax[0, 0]
-    a.plot(run.t[1:], run.V[1] + running_integral(run.t[1:], rate[1:]), "k-", label="V(t1) + ∫V̇ (Eq. 22)")
+    a.plot(run.t[1:], run.V[1] + cumulative_integral(run.t[1:], rate[1:]), "k-", label="V(t1) + ∫V̇ (Eq. 22)")
     a.plot(run.t[::every], run.V[::every], "o", ms=4, mfc="none", label="V of the controller (co-simulation)")
     a.set(xlabel="t [s]", ylabel="V [J]", title="Theorem 1: V̇ of Eq. (22), unmodeled dynamics on")
     a.legend()
@@ -904,7 +894,7 @@ def _sigma_figure(path, run: Run, budget: Budget, gains, errors, good: Run, bad:
     a.set(xlabel="t [s]", ylabel="e [rad]", title="set point, no disturbance")
     a.set_ylim(-0.15, 0.15)
     a.legend(fontsize=8)
-    _save(plt, fig, path)
+    _save(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1175,7 +1165,7 @@ def sigma_varying_checks(ctx: Context) -> list[Check]:
 
 
 def _sigma_varying_figure(path, rates: VaryingRates, g_paper: float, g_tri: float, k0: float, errors) -> None:
-    plt, fig, axes = figure_axes(1, 3, (15, 4.5))
+    fig, axes = figure_axes(1, 3, (15, 4.5))
     ax = axes[0]
     a = ax[0]
     a.plot(rates.t, rates.rate_norm, lw=0.8, label="‖∂D/∂t‖₂ along the run (Eq. 12)")
@@ -1194,7 +1184,7 @@ def _sigma_varying_figure(path, rates: VaryingRates, g_paper: float, g_tri: floa
     a.set_xticks(TV_K0, [f"{k:g}" for k in TV_K0])
     a.set_xticks([], minor=True)
     a.legend(fontsize=8)
-    _save(plt, fig, path)
+    _save(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1367,7 +1357,7 @@ def theorem2_chain_checks(name: str, run: Run, theta_star: np.ndarray, mu: float
 
     def excess(rate: np.ndarray) -> float:
         """max over t of V(t) − V(t1) − ∫_{t1}^t rate dt (t1 the first sample with H3[u] recorded)."""
-        return float(np.max(run.V[1:] - run.V[1] - running_integral(run.t[1:], rate[1:])))
+        return float(np.max(run.V[1:] - run.V[1] - cumulative_integral(run.t[1:], rate[1:])))
 
     why = (
         f"an inequality; the held torque makes V̇ between samples differ from its value at t_k⁺: Σ h|J_k| = {tol:.2g} "
@@ -1569,11 +1559,11 @@ def unmodeled_checks(ctx: Context) -> list[Check]:
 
 
 def _unmodeled_figure(path, run: Run, deltas, errors, chatter_error: float, switching: Run, fixed_runs) -> None:
-    plt, fig, ax = figure_axes(1, 3, (15, 4.5))
+    fig, ax = figure_axes(1, 3, (15, 4.5))
     rate = robust_rate(run, PAYLOAD.theta())
     every = max(1, len(run.t) // 60)
     a = ax[0, 0]
-    a.plot(run.t[1:], run.V[1] + running_integral(run.t[1:], rate[1:]), "k-", label="V(t1) + ∫V̇ (Eq. 34)")
+    a.plot(run.t[1:], run.V[1] + cumulative_integral(run.t[1:], rate[1:]), "k-", label="V(t1) + ∫V̇ (Eq. 34)")
     a.plot(run.t[::every], run.V[::every], "o", ms=4, mfc="none", label="V of the controller (co-simulation)")
     a.set(xlabel="t [s]", ylabel="V [J]", title="Theorem 2: V̇ of Eq. (34), H1, H3 on")
     a.legend()
@@ -1593,7 +1583,7 @@ def _unmodeled_figure(path, run: Run, deltas, errors, chatter_error: float, swit
     a.plot([], [], "k--", lw=0.8, label="predicted e1 at rest (Eq. 40 case)")
     a.set(xlabel="t [s]", ylabel="e1 [rad]", title="set point, no unmodeled dynamics")
     a.legend(fontsize=8)
-    _save(plt, fig, path)
+    _save(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1717,7 +1707,7 @@ def variable_structure_checks(ctx: Context) -> list[Check]:
 
 
 def _variable_structure_figure(path, runs: dict[str, Run], smooth: Run, burst: Run, start: float, lam_bad) -> None:
-    plt, fig, ax = figure_axes(1, 3, (15, 4.5))
+    fig, ax = figure_axes(1, 3, (15, 4.5))
     a = ax[0, 0]
     for run in runs.values():
         zoom = run.t >= run.t[-1] - 0.05
@@ -1759,7 +1749,7 @@ def _variable_structure_figure(path, runs: dict[str, Run], smooth: Run, burst: R
     a.semilogy(base.t[: len(k)] * 1e3, base.m[: len(k)], "s", mfc="none", label="m3, λ3 = 0.5")
     a.set(xlabel="t [ms]", ylabel="m3 [N·m]", title="counter-example λ3 > 1 (Eq. 31)")
     a.legend(fontsize=8)
-    _save(plt, fig, path)
+    _save(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1833,7 +1823,7 @@ def pd_checks(ctx: Context) -> list[Check]:
                 )
             )
     if figure_path is not None:
-        plt, fig, ax = figure_axes(1, 2, (12, 4.5))
+        fig, ax = figure_axes(1, 2, (12, 4.5))
         for i in range(N_JOINTS):
             a = ax[0, i]
             for (label, run, predicted), marker in zip(shown, ("o", "x", "+", "s")):
@@ -1845,7 +1835,7 @@ def pd_checks(ctx: Context) -> list[Check]:
             a.plot([], [], "k--", lw=0.8, label="predicted e at rest (closed form)")
             a.set(xlabel="t [s]", ylabel=f"e{i + 1} = q{i + 1} − q_d{i + 1} [rad]", title=f"joint {i + 1}")
             a.legend(fontsize=8)
-        _save(plt, fig, figure_path)
+        _save(fig, figure_path)
     return checks
 
 
@@ -1971,7 +1961,7 @@ def free_response(t: np.ndarray, e0: float, ed0: float, chi0: float, chi1: float
 
 
 def _inverse_dynamics_figure(path, matched: Run, mismatched: Run, still: Run, predicted: np.ndarray) -> None:
-    plt, fig, ax = figure_axes(1, 3, (15, 4.5))
+    fig, ax = figure_axes(1, 3, (15, 4.5))
     ed0 = matched.qd[0] - matched.qd_d[0]
     for i in range(N_JOINTS):
         a = ax[0, i]
@@ -1998,7 +1988,7 @@ def _inverse_dynamics_figure(path, matched: Run, mismatched: Run, still: Run, pr
         a.axhline(predicted[i], color=line[0].get_color(), ls="--", lw=0.8, label=f"predicted e{i + 1} at rest")
     a.set(xlabel="t [s]", ylabel="e [rad]", title="counter-example: set point, unloaded-arm model")
     a.legend(fontsize=8)
-    _save(plt, fig, path)
+    _save(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -32,6 +32,7 @@ import control as ct
 import numpy as np
 
 from .check import Check, Context, Group, at_least, at_most, close, relative
+from .figures import pyplot, save
 from .robot_model import operating_point
 from .systems import simulate
 
@@ -283,10 +284,7 @@ def _figure(ctx: Context, run: StepRun, name: str) -> str:
     path, ref = ctx.figure(name)
     if path is None:
         return ""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     cont, coup = run.eq49(False), run.coupled()
     n = len(run.loops)
@@ -304,8 +302,7 @@ def _figure(ctx: Context, run: StepRun, name: str) -> str:
     axes[-1, 0].set_xlabel("t [s]")
     fig.suptitle(f"{run.name}: set-point step, motor-angle PD (Eq. 47)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
     return ref
 
 
@@ -411,11 +408,9 @@ def _sweep_figure(ctx: Context, robot: str, rs: list[float], measured: list[floa
     path, ref = ctx.figure(f"pd_joint_{robot}_gear.png")
     if path is None:
         return ""
-    import matplotlib
     import matplotlib.ticker
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.loglog(rs, predicted, "-", label="coupled linear model (CasADi), sampled")
@@ -427,8 +422,7 @@ def _sweep_figure(ctx: Context, robot: str, rs: list[float], measured: list[floa
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
     return ref
 
 

@@ -3,12 +3,12 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..results import atomic_write
 from . import GroupResult
+from .check import Check
 
 
 def _g(x: float) -> str:
@@ -16,13 +16,27 @@ def _g(x: float) -> str:
 
 
 def _cell(text: str) -> str:
+    """Text for a Markdown table cell (pipes escaped, on one line)."""
     return text.replace("|", "\\|").replace("\n", " ")
+
+
+CHECK_HEADER = "| | check | claim | measured | | predicted | tolerance | why this tolerance |"
+
+
+def check_row(c: Check, name: bool = True) -> str:
+    """One check as a Markdown table row: verdict, (name), claim, measured, relation, predicted, tolerance, why."""
+    unit = f" {c.unit}" if c.unit else ""
+    first = f"| {'✅' if c.passed else '❌ FAIL'} |" + (f" `{c.name}` |" if name else "")
+    return (
+        f"{first} {_cell(c.claim)} | {_g(c.measured)}{unit} | {c.sign} | {_g(c.predicted)}{unit} | "
+        f"{_g(c.tolerance)} | {_cell(c.why)} |"
+    )
 
 
 def render(results: Sequence[GroupResult], title: str = "Verification") -> str:
     """The report as Markdown (figures linked relative to the report's folder)."""
     n_checks = sum(len(r.checks) for r in results)
-    n_failed = sum(1 for r in results for c in r.checks if not c.passed) + sum(1 for r in results if r.error)
+    n_failed = sum(r.failed for r in results)
     seconds = sum(r.seconds for r in results)
     lines = [
         f"# {title}",
@@ -35,9 +49,8 @@ def render(results: Sequence[GroupResult], title: str = "Verification") -> str:
         "|---|---|---|---|",
     ]
     for r in results:
-        failed = sum(1 for c in r.checks if not c.passed) + (1 if r.error else 0)
         lines.append(
-            f"| [{r.group.name}](#{r.group.name.replace('.', '')}) | {len(r.checks)} | {failed} | {r.seconds:.1f} |"
+            f"| [{r.group.name}](#{r.group.name.replace('.', '')}) | {len(r.checks)} | {r.failed} | {r.seconds:.1f} |"
         )
     for r in results:
         lines += ["", f'<a id="{r.group.name.replace(".", "")}"></a>', f"## {r.group.name}: {r.group.title}", ""]
@@ -46,16 +59,8 @@ def render(results: Sequence[GroupResult], title: str = "Verification") -> str:
         if r.error:
             lines += [f"**The group failed to run:** `{_cell(r.error)}`", ""]
         if r.checks:
-            lines += [
-                "| | check | claim | measured | | predicted | tolerance | why this tolerance |",
-                "|---|---|---|---|---|---|---|---|",
-            ]
-            for c in r.checks:
-                unit = f" {c.unit}" if c.unit else ""
-                lines.append(
-                    f"| {'✅' if c.passed else '❌ FAIL'} | `{c.name}` | {_cell(c.claim)} | {_g(c.measured)}{unit} | "
-                    f"{c.sign} | {_g(c.predicted)}{unit} | {_g(c.tolerance)} | {_cell(c.why)} |"
-                )
+            lines += [CHECK_HEADER, "|---|---|---|---|---|---|---|---|"]
+            lines += [check_row(c) for c in r.checks]
         figures = list(dict.fromkeys(c.figure for c in r.checks if c.figure))
         for f in figures:
             lines += ["", f"![{f}]({f})"]
@@ -64,14 +69,6 @@ def render(results: Sequence[GroupResult], title: str = "Verification") -> str:
 
 def write_check_report(results: Sequence[GroupResult], out: Path) -> Path:
     """Write ``out/check.md`` (atomically) and return its path."""
-    out.mkdir(parents=True, exist_ok=True)
     path = out / "check.md"
-    fd, tmp = tempfile.mkstemp(prefix=".check.", suffix=".md", dir=out)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(render(results))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda tmp: Path(tmp).write_text(render(results), encoding="utf-8"))
     return path

@@ -38,6 +38,7 @@ from ..master import CosimError, Result, run
 from ..results import atomic_write, column_of, write_csv, write_npz
 from ..system import System, SystemError_
 from .check import Check
+from .report import CHECK_HEADER, check_row
 from .scenarios import scenario_checks
 
 WINDOWS = 10  # Eq. (67) windows per run; "last 10 %" is the last window
@@ -238,11 +239,6 @@ def _unit(u: str) -> str:
     return f" {u}" if u else ""
 
 
-def _cell(text: str) -> str:
-    """Text for a Markdown table cell (pipes escaped)."""
-    return text.replace("|", "\\|")
-
-
 def _link(target: Path, base: Path) -> str:
     return Path(os.path.relpath(target.resolve(), base.resolve())).as_posix()
 
@@ -258,16 +254,11 @@ def _section(o: Outcome, base: Path) -> list[str]:
         md += [
             "Claims (predictions computed from the scenario's parameters):",
             "",
-            "| | claim | measured | | predicted | tolerance | why this tolerance |",
+            CHECK_HEADER.replace("| check ", "", 1),
             "|---|---|---|---|---|---|---|",
+            *(check_row(c, name=False) for c in o.checks),
+            "",
         ]
-        for c in o.checks:
-            unit = f" {c.unit}" if c.unit else ""
-            md.append(
-                f"| {'✅' if c.passed else '❌ FAIL'} | {_cell(c.claim)} | {c.measured:.4g}{unit} | "
-                f"{c.sign} | {c.predicted:.4g}{unit} | {c.tolerance:.3g} | {_cell(c.why)} |"
-            )
-        md.append("")
     if o.note:
         md += [f"**{o.note}**", ""]
     s, r = o.system, o.result

@@ -37,7 +37,8 @@ SAMPLING = "O(h) of the held inputs (h = {h:g} s; halves with h)"
 
 
 @lru_cache(maxsize=128)
-def _starts(fmu: Path) -> dict[str, float]:
+def start_values(fmu: Path) -> dict[str, float]:
+    """The start value of every variable of ``fmu`` that has a numeric one (its model description, read once)."""
     md = read_model_description(str(fmu))
     out = {}
     for v in md.modelVariables:
@@ -54,7 +55,7 @@ def value(system: System, component: str, name: str) -> float:
     spec = system.components[component]
     if name in spec.parameters:
         return float(spec.parameters[name])
-    return _starts(spec.fmu)[name]
+    return start_values(spec.fmu)[name]
 
 
 def _column(result: Result, name: str) -> np.ndarray:
@@ -156,7 +157,7 @@ def _slotine_li_dissipation(system: System, result: Result) -> tuple[np.ndarray,
 def _slave_damping(system: System, t: np.ndarray) -> np.ndarray:
     """B(t) = B_s + B_e(t) of the slave system (Eq. 62; the smooth environment's B_e = B0 + B1 sin ω_B t, Eq. 83)."""
     B = value(system, "slave", "B_s") + value(system, "environment", "B0") + 0 * t
-    if "B1" in _starts(system.components["environment"].fmu):
+    if "B1" in start_values(system.components["environment"].fmu):
         B = B + value(system, "environment", "B1") * np.sin(value(system, "environment", "omega_B") * t)
     return B
 
@@ -473,4 +474,4 @@ def scenario_checks(system: System, result: Result) -> list[Check]:
     return [] if claims is None else claims(system, result)
 
 
-__all__ = ["CLAIMS", "scenario_checks", "value"]
+__all__ = ["CLAIMS", "scenario_checks", "start_values", "value"]

@@ -15,8 +15,9 @@ def whole_periods(t: np.ndarray, omega: float, periods: int) -> np.ndarray:
     return t >= t[-1] - span - 1e-9
 
 
-def fundamental(t: np.ndarray, x: np.ndarray, omega: float, periods: int = 4) -> complex:
-    """The phasor X of x(t) ≈ Re(X e^{jωt}) + c, least squares over the last ``periods`` whole periods.
+def fit_fundamental(t: np.ndarray, x: np.ndarray, omega: float, periods: int = 4) -> tuple[complex, float]:
+    """(X, relative RMS residual): the phasor of x(t) ≈ Re(X e^{jωt}) + c by least squares over the last
+    ``periods`` whole periods, and the RMS of what the fit leaves relative to |X| (transients, harmonics).
 
     With x = a cos ωt + b sin ωt + c, X = a − j b.  Over whole periods of a uniformly sampled signal
     the fit is the discrete Fourier coefficient at ω (harmonics and the mean do not leak into it).
@@ -26,21 +27,19 @@ def fundamental(t: np.ndarray, x: np.ndarray, omega: float, periods: int = 4) ->
     mask = whole_periods(t, omega, periods)
     tt, xx = t[mask], x[mask]
     basis = np.column_stack([np.cos(omega * tt), np.sin(omega * tt), np.ones_like(tt)])
-    (a, b, _c), *_ = np.linalg.lstsq(basis, xx, rcond=None)
-    return complex(a, -b)
+    coef, *_ = np.linalg.lstsq(basis, xx, rcond=None)
+    rest = xx - basis @ coef
+    return complex(coef[0], -coef[1]), float(np.sqrt(np.mean(rest**2)) / max(np.hypot(coef[0], coef[1]), 1e-300))
+
+
+def fundamental(t: np.ndarray, x: np.ndarray, omega: float, periods: int = 4) -> complex:
+    """The phasor X of :func:`fit_fundamental`."""
+    return fit_fundamental(t, x, omega, periods)[0]
 
 
 def residual_of_fit(t: np.ndarray, x: np.ndarray, omega: float, periods: int = 4) -> float:
-    """RMS of x minus its fitted fundamental and mean, relative to the fundamental's amplitude (how far from a
-    sinusoidal steady state the window is: transients, harmonics)."""
-    t = np.asarray(t, dtype=float)
-    x = np.asarray(x, dtype=float)
-    mask = whole_periods(t, omega, periods)
-    tt, xx = t[mask], x[mask]
-    basis = np.column_stack([np.cos(omega * tt), np.sin(omega * tt), np.ones_like(tt)])
-    coef, *_ = np.linalg.lstsq(basis, xx, rcond=None)
-    rest = xx - basis @ coef
-    return float(np.sqrt(np.mean(rest**2)) / max(np.hypot(coef[0], coef[1]), 1e-300))
+    """The relative RMS residual of :func:`fit_fundamental`."""
+    return fit_fundamental(t, x, omega, periods)[1]
 
 
 def peaks(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -74,3 +73,9 @@ def envelope_rate(t: np.ndarray, x: np.ndarray, start: float = 0.0) -> tuple[flo
 def integral(t: np.ndarray, x: np.ndarray) -> float:
     """∫ x dt by the trapezoidal rule."""
     return float(np.trapezoid(np.asarray(x, dtype=float), np.asarray(t, dtype=float)))
+
+
+def cumulative_integral(t: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """∫_0^t x dt at every sample (trapezoidal rule), starting at 0."""
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    return np.concatenate([[0.0], np.cumsum(0.5 * (x[1:] + x[:-1]) * np.diff(t))])

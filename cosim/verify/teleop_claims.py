@@ -29,21 +29,19 @@ v = v_m − Λe, v̇ = a_m − Λ(v_s − v_m), s = v_s − v, Y = [v̇, v, x_s]
 
 from __future__ import annotations
 
-import functools
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass
-from pathlib import Path
+from dataclasses import dataclass, replace
 
 import control as ct
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 from scipy.linalg import expm
 
 from ..master import Result
 from .check import Check, Context, Group, at_least, at_most, close, relative
-from .scenarios import _starts
-from .signals import fundamental
+from .figures import pyplot, save
+from .scenarios import start_values
+from .signals import cumulative_integral, fundamental
 from .systems import simulate
 
 STEP = 1e-3  # the scenarios' macro step (s)
@@ -88,15 +86,9 @@ def environment_fmu(kind: str) -> str:
     return f"teleop/teleop_environment_{kind}.fmu"
 
 
-@functools.lru_cache(maxsize=64)
-def _fmu_defaults(path: Path) -> dict[str, float]:
-    """The model description's start values (:func:`.scenarios._starts`, read once per FMU)."""
-    return _starts(path)
-
-
 def fmu_parameters(ctx: Context, fmu: str, overrides: dict[str, float] | None = None) -> dict[str, float]:
     """The parameters an FMU runs with: its model description's start values, updated by ``overrides``."""
-    return {**_fmu_defaults(ctx.fmu(fmu)), **(overrides or {})}
+    return {**start_values(ctx.fmu(fmu)), **(overrides or {})}
 
 
 @dataclass(frozen=True)
@@ -109,6 +101,12 @@ class Run:
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.result[name]
+
+    def until(self, stop_time: float) -> Run:
+        """The same run over [0, stop_time] only (what a run stopped there would have recorded)."""
+        keep = self.result.time <= stop_time + self.step / 2
+        result = replace(self.result, time=self.result.time[keep], values=self.result.values[keep])
+        return replace(self, result=result)
 
     @property
     def time(self) -> np.ndarray:
@@ -241,11 +239,6 @@ def left_sum(t: np.ndarray, rate: np.ndarray, mask: np.ndarray) -> float:
     return float(np.sum(np.diff(t)[inside] * rate[:-1][inside]))
 
 
-def trapezoid_cumulative(t: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """∫_0^t x dt at every sample (trapezoidal rule)."""
-    return cumulative_trapezoid(x, t, initial=0.0)
-
-
 def richardson_deviation(coarse: np.ndarray, fine: np.ndarray) -> np.ndarray:
     """2 d(h/2) − d(h) on the coarse grid for a deviation d sampled at h (``coarse``) and at h/2 (``fine``), over
     the common time span: the first-order sampling error extrapolated away."""
@@ -266,10 +259,7 @@ def _figure(ctx: Context, name: str) -> tuple[object | None, str]:
     path, ref = ctx.figure(name)
     if path is None:
         return None, ""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     return (plt, path), ref
 
@@ -323,7 +313,7 @@ def adaptive_lyapunov_deviation(run: Run) -> tuple[np.ndarray, float]:
     """(V(t) − [V(0) − ∫(K_D + B) s² dt], V(0) − V(T)) from the FMU's V = ½(M s² + θ̃ᵀΓ⁻¹θ̃) (Eq. 70's proof)."""
     t, s, V = run.time, run["controller.s"], run["controller.V"]
     _, B, _, _ = true_theta(run, t)
-    predicted = V[0] - trapezoid_cumulative(t, (run.parameters["controller"]["KD"] + B) * s * s)
+    predicted = V[0] - cumulative_integral(t, (run.parameters["controller"]["KD"] + B) * s * s)
     return V - predicted, float(V[0] - V[-1])
 
 
@@ -588,8 +578,7 @@ def _plot_adaptive(fig, run: Run, frozen: Run, bare: Run, frozen_amp: float, ada
     a2.set_ylabel("|F_h − F_e| [N]")
     a2.legend(fontsize=8, loc="center right")
     f.tight_layout()
-    f.savefig(path, dpi=110)
-    plt.close(f)
+    save(f, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -871,8 +860,7 @@ def _plot_jumping(fig, run: Run, bounds: list[float], frozen_amps, end_amps, ome
     a2.set_ylabel("stiffness [N/m]")
     a2.legend(fontsize=8, ncol=2)
     f.tight_layout()
-    f.savefig(path, dpi=110)
-    plt.close(f)
+    save(f, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -933,7 +921,7 @@ def decay_time(run: Run, exponent_target: float) -> float:
     """The first sample time where ∫₀^t (B + K_D)/M dt (Eq. 85's decay exponent) reaches ``exponent_target``."""
     t = run.time
     M, B, _, _ = true_theta(run, t)
-    exponent = trapezoid_cumulative(t, (B + run.parameters["controller"]["KD"]) / M)
+    exponent = cumulative_integral(t, (B + run.parameters["controller"]["KD"]) / M)
     return float(t[min(int(np.searchsorted(exponent, exponent_target)), len(t) - 1)])
 
 
@@ -945,7 +933,7 @@ def decay_and_rise(run: Run, t1: float) -> tuple[float, float, float, float]:
     kd = run.parameters["controller"]["KD"]
     M, B, _, dM = true_theta(run, t[: k1 + 1])
     s, V = run["controller.s"], run["controller.V"]
-    log_v = trapezoid_cumulative(t[: k1 + 1], (dM - 2.0 * (B + kd)) / M)  # ln V(t) − ln V(0) along Eq. (85)
+    log_v = cumulative_integral(t[: k1 + 1], (dM - 2.0 * (B + kd)) / M)  # ln V(t) − ln V(0) along Eq. (85)
     return (
         float(-np.log(s[k1] / s[0])),
         float(np.trapezoid((B + kd) / M, t[: k1 + 1])),
@@ -1017,7 +1005,7 @@ def _plot_known_tv(fig, runs: dict[str, Run], threshold: float) -> None:
         t = run.time
         M, B, _, dM = true_theta(run, t)
         kd = run.parameters["controller"]["KD"]
-        s_pred = run["controller.s"][0] * np.exp(-trapezoid_cumulative(t, (B + kd) / M))
+        s_pred = run["controller.s"][0] * np.exp(-cumulative_integral(t, (B + kd) / M))
         a1.plot(t[::40], np.abs(run["controller.s"][::40]), f"C{n}o", ms=2.5, label=f"K_D = {kd:.3g} ({label}), co-sim")
         a1.plot(t, np.abs(s_pred), f"C{n}-", lw=1, label=f"K_D = {kd:.3g}, Eq. (85) closed form")
         a2.plot(t, run["controller.V"] / run["controller.V"][0], f"C{n}-", lw=1, label=f"V/V(0), K_D = {kd:.3g}")
@@ -1044,8 +1032,7 @@ def _plot_known_tv(fig, runs: dict[str, Run], threshold: float) -> None:
     a2.set_ylabel("V / V(0) [-]")
     a2.legend(fontsize=8, loc="lower left")
     f.tight_layout()
-    f.savefig(path, dpi=110)
-    plt.close(f)
+    save(f, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1194,7 +1181,7 @@ def slotine_li_checks(ctx: Context) -> list[Check]:
         )
     for eq in ("97", "104"):
         law, parameters, _ = laws[eq]
-        coarse = teleoperator(ctx, f"tv_{law}_h", law, parameters, "smooth", stop_time=T / 2, record=base)
+        coarse = runs[eq].until(T / 2)
         fine = teleoperator(ctx, f"tv_{law}_h2", law, parameters, "smooth", step=STEP / 2, stop_time=T / 2, record=base)
         dev, decrease = lyapunov_deviation_tv(coarse)
         dev_half, _ = lyapunov_deviation_tv(fine)
@@ -1240,7 +1227,7 @@ def lyapunov_deviation_tv(run: Run) -> tuple[np.ndarray, float]:
     if "M1_bound" in run.parameters["controller"]:
         sig = slave_signals(run)
         rate = rate + kd * (np.sum(sig.Y**2, axis=0) + (run["slave.v_s"] + sig.v) ** 2) * s * s
-    return V - (V[0] - trapezoid_cumulative(t, rate)), float(V[0] - V[-1])
+    return V - (V[0] - cumulative_integral(t, rate)), float(V[0] - V[-1])
 
 
 def damping_share(run: Run) -> float:
@@ -1272,8 +1259,7 @@ def _plot_slotine_li(fig, runs: dict[str, Run], side: float, predicted: float, m
     a2.set_ylabel(f"|S| at {side:.3g} rad/s [m/s]")
     a2.legend(fontsize=8)
     f.tight_layout()
-    f.savefig(path, dpi=110)
-    plt.close(f)
+    save(f, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1369,7 +1355,7 @@ def young_excess(run: Run) -> tuple[float, float]:
     M, B, _, dM = true_theta(run, t)
     d_theta, d_m = disturbances(run, t)
     bound = -(B + kd - 0.5 * dM) * s * s + (np.sum(d_theta**2, axis=0) + d_m**2) / (4.0 * kd)
-    w = 0.5 * M * s * s - trapezoid_cumulative(t, bound)
+    w = 0.5 * M * s * s - cumulative_integral(t, bound)
     return largest_rise(w), float(np.trapezoid(np.abs(bound), t))
 
 
@@ -1430,7 +1416,7 @@ def scalar_checks(ctx: Context, g: str) -> list[Check]:
         run, fine = scalar_run(ctx, law), scalar_run(ctx, law, STEP / 2)
         t = run.time
         rate, nonlinear = scalar_decay_rate(run)
-        exponent = trapezoid_cumulative(t, rate)
+        exponent = cumulative_integral(t, rate)
         k1 = min(int(np.searchsorted(exponent, 4.0)), len(t) - 1)
         misses = []
         for r in (run, fine):  # measured − closed form, each with its own recorded coefficients, at t₁
@@ -1580,8 +1566,7 @@ def _plot_design_ii(fig, betas, measured, predicted, bounds) -> None:
     ax.set_title("Design II (90): tracking error against β")
     ax.legend(fontsize=8)
     f.tight_layout()
-    f.savefig(path, dpi=110)
-    plt.close(f)
+    save(f, path)
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -1669,7 +1654,7 @@ def unparam_terms(run: Run) -> UnparamTerms:
 
 def window_energy(t: np.ndarray, x: np.ndarray, lengths: Sequence[float], spacing: float = 0.25) -> np.ndarray:
     """E(L) = max over t₁ (every ``spacing`` s) of ∫_{t₁}^{t₁+L} x² dt for each L: Eq. (67)'s left side × L, worst."""
-    energy = trapezoid_cumulative(t, x * x)
+    energy = cumulative_integral(t, x * x)
     out = []
     for length in lengths:
         starts = np.arange(0.0, t[-1] - length + 1e-9, spacing)
@@ -1764,8 +1749,8 @@ def mean_square_checks(ctx: Context) -> list[Check]:
     )
     t = run.time
     n = len(fine.time[::2])
-    deviation = terms.V - terms.V[0] - trapezoid_cumulative(t, terms.exact)
-    deviation_fine = terms_fine.V - terms_fine.V[0] - trapezoid_cumulative(fine.time, terms_fine.exact)
+    deviation = terms.V - terms.V[0] - cumulative_integral(t, terms.exact)
+    deviation_fine = terms_fine.V - terms_fine.V[0] - cumulative_integral(fine.time, terms_fine.exact)
     scale = float(np.trapezoid(np.abs(terms.exact[:n]), t[:n]))
     share_damping = float(np.trapezoid(terms.damping[:n], t[:n]) / scale)
     share_sigma = float(np.trapezoid(np.abs(terms.sigma[:n]), t[:n]) / scale)
@@ -1784,7 +1769,7 @@ def mean_square_checks(ctx: Context) -> list[Check]:
             f"{np.abs(deviation[:n]).max() / scale:.2g}",
         )
     )
-    w = terms.V - trapezoid_cumulative(t, terms.bound)
+    w = terms.V - cumulative_integral(t, terms.bound)
     checks.append(
         at_most(
             f"{g}.eq104.bound_109",
@@ -1866,8 +1851,7 @@ def _plot_mean_square(fig, lengths: np.ndarray, energies: dict) -> None:
     ax.set_title("Definition 5 (Eq. 67): worst windowed mean square")
     ax.legend(fontsize=7, ncol=2)
     f.tight_layout()
-    f.savefig(path, dpi=110)
-    plt.close(f)
+    save(f, path)
 
 
 GROUPS: list[Group] = [

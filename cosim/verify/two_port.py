@@ -57,7 +57,8 @@ from ..analysis.stability import (
     llewellyn_eta,
 )
 from .check import Check, Context, Group, at_least, at_most, close
-from .signals import envelope_rate, fundamental, peaks, residual_of_fit
+from .figures import pyplot, save
+from .signals import envelope_rate, fit_fundamental, peaks
 from .systems import simulate
 
 TF = ct.TransferFunction
@@ -336,8 +337,8 @@ def identification_run(ctx: Context, arch: Architecture, environment: str, omega
     phasors, fit = {}, {}
     for key, name in SIGNALS.items():
         x = np.asarray(result[name], dtype=float)
-        phasors[key] = fundamental(t, x, omega, periods)
-        fit[key] = 2.0 * residual_of_fit(t, x, omega, periods) * abs(phasors[key])
+        phasors[key], residual = fit_fundamental(t, x, omega, periods)
+        fit[key] = 2.0 * residual * abs(phasors[key])
     return Run(omega, h, phasors, fit)
 
 
@@ -733,10 +734,7 @@ def plot_architecture(
 ) -> None:
     """Bode overlays of H11 … H22 and Z_t (theory lines, co-simulation markers with their bounds, Z_e dashed),
     Llewellyn's η, and the free response of the counter-example, as one PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.ticker import FuncFormatter, LogLocator
 
     measured_w = np.array([idf.omega for idf in identified])
@@ -853,8 +851,7 @@ def plot_architecture(
             ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
             ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
     fig.suptitle(f"Two-port, {arch.title}: hybrid matrix (Eq. 68), Z_t, Llewellyn's criterion")
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save(fig, path, dpi=90)
 
 
 # ---------------------------------------------------------------------------------------------------------------
