@@ -31,11 +31,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"modelgen (teleop-fmi) {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    def robot_args(p: argparse.ArgumentParser) -> None:
-        p.add_argument("robot", metavar="ROBOT", help="robot description (.yaml, .yml or .urdf)")
-        p.add_argument(
-            "--gravity", nargs=3, type=float, metavar=("GX", "GY", "GZ"), help="override the gravity vector (m/s^2)"
-        )
+    def chain_args(p: argparse.ArgumentParser) -> None:
+        """--lock, --tip: the arm of a URDF robot."""
         p.add_argument(
             "--lock",
             action="append",
@@ -48,6 +45,13 @@ def _parser() -> argparse.ArgumentParser:
             metavar="LINK",
             help="URDF: the chain from the root to LINK; every moving joint off it is frozen (at --lock, else 0)",
         )
+
+    def robot_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument("robot", metavar="ROBOT", help="robot description (.yaml, .yml or .urdf)")
+        p.add_argument(
+            "--gravity", nargs=3, type=float, metavar=("GX", "GY", "GZ"), help="override the gravity vector (m/s^2)"
+        )
+        chain_args(p)
 
     derive = sub.add_parser(
         "derive",
@@ -127,10 +131,7 @@ def _parser() -> argparse.ArgumentParser:
         "controller", metavar="CONTROLLER", help="e.g. slotine_li, trajectory_quintic, teleop_adaptive_slave"
     )
     exp.add_argument("--robot", metavar="ROBOT", help="robot file (manipulator controllers, trajectories)")
-    exp.add_argument(
-        "--lock", action="append", default=[], metavar="JOINT=VALUE", help="URDF robot: freeze a joint (repeatable)"
-    )
-    exp.add_argument("--tip", metavar="LINK", help="URDF robot: the chain from the root to LINK")
+    chain_args(exp)
     exp.add_argument("--target", default="host", help="host (default), aarch64-linux or cortex-m4f")
     exp.add_argument("--precision", default=None, help="double (default; single on cortex-m4f) or single")
     exp.add_argument(
@@ -169,23 +170,19 @@ def _linearize(args: argparse.Namespace, robot) -> int:
         if values is not None and len(values) != n:
             raise InputError(args.robot, f"--{flag}", f"{n} numbers (one per joint of {robot.name})", str(len(values)))
     model = derive(parametrize(robot))
-    overrides = {}
-    for item in args.set:
-        name, sep, value = item.partition("=")
-        if not sep or name not in model.robot.parameters:
-            known = ", ".join(list(model.robot.parameters)[:6])
-            raise InputError(args.robot, "--set", f"NAME=VALUE with a parameter of {robot.name} ({known}, ...)", item)
-        try:
-            overrides[name] = float(value)
-        except ValueError:
-            raise InputError(args.robot, f"--set {name}", "a number", value) from None
+    known = ", ".join(list(model.robot.parameters)[:6])
+    expected = f"NAME=VALUE with a parameter of {robot.name} ({known}, ...)"
+    overrides = _assignments(args.robot, "--set", args.set, expected)
+    for name in overrides:
+        if name not in model.robot.parameters:
+            raise InputError(args.robot, "--set", expected, name)
     print(json.dumps(operating_point(model, args.q, args.qd, args.tau, overrides), indent=1))
     return 0
 
 
-def _locks(robot: str, items: Sequence[str]) -> dict[str, float]:
-    """``--lock JOINT=VALUE`` options as a dict (a joint named twice is an error)."""
-    locks: dict[str, float] = {}
+def _assignments(source: str, option: str, items: Sequence[str], expected: str) -> dict[str, float]:
+    """``NAME=VALUE`` options as a dict of finite numbers (a name given twice is an error)."""
+    values: dict[str, float] = {}
     for item in items:
         name, sep, value = item.partition("=")
         try:
@@ -193,11 +190,16 @@ def _locks(robot: str, items: Sequence[str]) -> dict[str, float]:
         except ValueError:
             number = math.nan
         if not math.isfinite(number):
-            raise InputError(robot, "--lock", "JOINT=VALUE with a finite number (rad or m)", item)
-        if name in locks:
-            raise InputError(robot, f"--lock {name}", "each joint locked once", item)
-        locks[name] = number
-    return locks
+            raise InputError(source, option, expected, item)
+        if name in values:
+            raise InputError(source, f"{option} {name}", "each name given once", item)
+        values[name] = number
+    return values
+
+
+def _locks(robot: str, items: Sequence[str]) -> dict[str, float]:
+    """``--lock JOINT=VALUE`` options."""
+    return _assignments(robot, "--lock", items, "JOINT=VALUE with a finite number (rad or m)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

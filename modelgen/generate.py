@@ -27,6 +27,7 @@ from pathlib import Path
 from .derivation import derive
 from .emit.model_functions import dynamics_files
 from .evaluation.checks import ModelCheckError, run_checks
+from .evaluation.numeric import numeric
 from .fmu.build import build_fmu
 from .fmu.controllers import LAWS, STRUCTURES, controller_component
 from .fmu.joint_pd import joint_pd_component
@@ -108,14 +109,15 @@ def generate(
     steps = 2 + len(versions)
     say(f"[1/{steps}] deriving {robot.name} ({robot.dof} joints)")
     model = derive(robot)
-    failed = [c for c in run_checks(model, samples=10) if not c.passed]
+    num = numeric(model)  # the checks' and the motor PD's default gains
+    failed = [c for c in run_checks(model, samples=10, num=num) if not c.passed]
     if failed:
         raise ModelCheckError(f"{robot_path}: check '{failed[0].name}' failed; nothing generated")
     say(f"[2/{steps}] emitting C model functions and components")
     models = RobotModels.derive(robot, model)
     components = [plant_component(models)]
     if robot.has_actuators:  # driven by armature voltages, and the motor-angle PD of Eq. (47)
-        components += [plant_component(models, voltage=True), joint_pd_component(models)]
+        components += [plant_component(models, voltage=True), joint_pd_component(models, num)]
     for law in LAWS:
         for structure in STRUCTURES if law == "robust_unmodeled" else ("eq27",):
             components.append(controller_component(models, law, structure))

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from ..spec.robot import Joint, RobotSpec
-from ..spec.transforms import position, rotation
+from ..spec.transforms import joint_motion, position, rotation
 from .tape import Tape
 
 
@@ -39,17 +39,7 @@ class LinkKinematics:
 
 def motion(joint: Joint, q: sp.Symbol) -> sp.Matrix:
     """4×4 transform of the joint motion by q about/along the joint axis."""
-    ax = sp.Matrix(joint.axis)
-    if joint.type == "prismatic":
-        T = sp.eye(4)
-        T[:3, 3] = ax * q
-        return T
-    c, s = sp.cos(q), sp.sin(q)
-    K = sp.Matrix([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
-    R = sp.eye(3) + s * K + (1 - c) * K * K
-    T = sp.eye(4)
-    T[:3, :3] = R.applyfunc(sp.expand)
-    return T
+    return joint_motion(joint.axis, joint.type == "prismatic", q)
 
 
 def joint_twist(joint: Joint) -> tuple[list[sp.Expr], list[sp.Expr]]:

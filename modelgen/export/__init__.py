@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..emit.c_expr import literal
 from ..errors import InputError
-from ..fmu.build import RUNTIME_ALWAYS
+from ..fmu.build import CORE_RUNTIME, FMI_RUNTIME, runtime_files
 from ..fmu.component import Component
 from ..fmu.robot_models import RobotModels
 from ..output import GENERATOR, MANIFEST, check_output_folder, replace_folder, staging_folder
@@ -274,12 +275,8 @@ def write_export(
 
 
 def _library_files(component: Component) -> dict[str, str]:
-    files = dict(component.sources)
-    for rt in sorted({*RUNTIME_ALWAYS, *component.runtime} - {"rt_text"}):
-        files[f"{rt}.h"] = read_template_file(f"runtime/{rt}.h")
-        if rt != "rt_real":
-            files[f"{rt}.c"] = read_template_file(f"runtime/{rt}.c")
-    return files
+    """The core's sources and the runtime files it needs (not the FMI layer's)."""
+    return {**component.sources, **runtime_files({*CORE_RUNTIME, *component.runtime} - set(FMI_RUNTIME))}
 
 
 def _files(name: str, component: Component, vectors: Vectors, target: Target, precision: str) -> dict[str, str]:
@@ -304,9 +301,9 @@ def _files(name: str, component: Component, vectors: Vectors, target: Target, pr
         "step": _literal(vectors.step),
         "input_names": vectors.input_names,
         "output_names": vectors.output_names,
-        "scale": [f"RT({_literal(s)})" for s in scale],
-        "inputs": [[f"RT({_literal(x)})" for x in row] for row in vectors.inputs],
-        "outputs": [[f"RT({_literal(x)})" for x in row] for row in vectors.outputs],
+        "scale": [literal(s) for s in scale],
+        "inputs": [[literal(x) for x in row] for row in vectors.inputs],
+        "outputs": [[literal(x) for x in row] for row in vectors.outputs],
     }
     files["test/vectors.h"] = env.get_template("export/vectors.h.j2").render(context)
     first_y = next(member for group, member, _ in outputs if group == "y")

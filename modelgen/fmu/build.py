@@ -20,6 +20,7 @@ import shutil
 import subprocess
 import tempfile
 import zipfile
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,9 +36,25 @@ STANDARD_HEADERS = {
     2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
     3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"),
 }
-#: Runtime files (templates/runtime/<name>.c and .h) of every FMU: faults of the core, text of the FMI layer.
-RUNTIME_ALWAYS = ("rt_fault", "rt_real", "rt_text")
+#: Runtime files (templates/runtime/<name>.c and .h) every model core needs (its faults, its real type), and those
+#: only the FMI layer needs (text for its messages); an FMU carries both, an exported core the first.
+CORE_RUNTIME = ("rt_fault", "rt_real")
+FMI_RUNTIME = ("rt_text",)
+RUNTIME_ALWAYS = CORE_RUNTIME + FMI_RUNTIME
 HEADER_ONLY = ("rt_real",)
+
+
+def runtime_files(names: Iterable[str]) -> dict[str, str]:
+    """``{"<name>.h": text, "<name>.c": text}`` of the runtime files ``names`` (in name order; no .c for a
+    header-only one)."""
+    files = {}
+    for name in sorted(set(names)):
+        files[f"{name}.h"] = read_template_file(f"runtime/{name}.h")
+        if name not in HEADER_ONLY:
+            files[f"{name}.c"] = read_template_file(f"runtime/{name}.c")
+    return files
+
+
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 CFLAGS = ["-std=c99", "-O2", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
@@ -130,10 +147,8 @@ def render(component: Component, fmi_version: int) -> Rendered:
     files["sources/variables.c"] = env.get_template("fmu/variables.c.j2").render(context)
     for name in GENERIC[fmi_version]:
         files[f"sources/{name}"] = read_template_file(f"fmu/{name}")
-    for name in sorted({*RUNTIME_ALWAYS, *component.runtime}):
-        files[f"sources/{name}.h"] = read_template_file(f"runtime/{name}.h")
-        if name not in HEADER_ONLY:
-            files[f"sources/{name}.c"] = read_template_file(f"runtime/{name}.c")
+    for name, text in runtime_files({*RUNTIME_ALWAYS, *component.runtime}).items():
+        files[f"sources/{name}"] = text
     for name in STANDARD_HEADERS[fmi_version]:
         files[f"sources/{name}"] = standard_header(name)
     context["c_files"] = sorted(n.split("/", 1)[1] for n in files if n.startswith("sources/") and n.endswith(".c"))

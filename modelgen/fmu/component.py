@@ -19,6 +19,7 @@ import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
+from ..emit.c_expr import literal
 from ..package import environment
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*(\[[0-9]+\])?$")
@@ -143,11 +144,6 @@ def _split(member: str) -> tuple[str, int | None]:
     if not m:
         raise ValueError(f"{member!r} is not a C member name (identifier, optionally [index])")
     return m.group(1), None if m.group(2) is None else int(m.group(2))
-
-
-def _literal(x: float) -> str:
-    """A literal of the cores' type (rt_real.h: RT(x) is x, or xf in single precision)."""
-    return f"RT({float(x)!r})"
 
 
 class ComponentBuilder:
@@ -276,7 +272,7 @@ class ComponentBuilder:
                 continue
             if m.size is None:
                 v = starts.get(m.name)
-                value = _literal(v.start if v else 0.0)
+                value = literal(v.start if v else 0.0)
                 lines.append(f"p->{m.name} = {value};" + (f" /* {v.name} */" if v else ""))
                 continue
             given = [starts.get(f"{m.name}[{k}]") for k in range(m.size)]
@@ -285,7 +281,7 @@ class ComponentBuilder:
                 lines.append(f"for (int k = 0; k < {m.size}; k++) p->{m.name}[k] = RT(0.0);")
                 continue
             for k, v in enumerate(given):
-                value = _literal(v.start if v else hidden[k] if k < len(hidden) else 0.0)
+                value = literal(v.start if v else hidden[k] if k < len(hidden) else 0.0)
                 lines.append(f"p->{m.name}[{k}] = {value};" + (f" /* {v.name} */" if v else ""))
         return lines
 

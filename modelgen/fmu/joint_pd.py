@@ -16,34 +16,35 @@ B_eff = B_m + K_b K_m / R, K̄ = K_m / R.
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 
-from ..evaluation.numeric import numeric
+from ..evaluation.linearize import MOTOR_KEYS, motors
+from ..evaluation.numeric import NumericModel, numeric
 from .component import Component, ComponentBuilder
 from .robot_models import RobotModels
 
-MOTOR_KEYS = ("Jm", "Bm", "Kb", "Km", "R", "r")
 #: ω_n [rad/s] of the default gains (both roots of Eq. 48 at −ω_n at q = 0)
 DEFAULT_BANDWIDTH = 20.0
 
 
-def default_gains(models: RobotModels, bandwidth: float = DEFAULT_BANDWIDTH) -> tuple[np.ndarray, np.ndarray]:
-    """(K_p, K_d) per joint placing both roots of Ω_k(s) (Eq. 48) at −``bandwidth`` for the robot at q = 0."""
-    robot = models.robot
-    d = np.diag(numeric(models.model).D(np.zeros(robot.dof)))
-    values = {k: sp.Float(v) for k, v in robot.nominal_values(0.0).items()}
+def default_gains(
+    models: RobotModels, bandwidth: float = DEFAULT_BANDWIDTH, num: NumericModel | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(K_p, K_d) per joint placing both roots of Ω_k(s) (Eq. 48) at −``bandwidth`` for the robot at q = 0
+    (``num``: the robot's numeric model, if built already)."""
+    num = num if num is not None else numeric(models.model)
+    d = np.diag(num.D(np.zeros(models.robot.dof)))
     kp, kd = [], []
-    for k, joint in enumerate(robot.joints):
-        a = joint.actuator
-        Jm, Bm, Kb, Km, R, r = (float(sp.sympify(getattr(a, key)).xreplace(values)) for key in MOTOR_KEYS)
+    for k, m in enumerate(motors(models.model, num)):
+        Jm, Bm, Kb, Km, R, r = (m[key] for key in MOTOR_KEYS)
         J_eff, B_eff, K_bar = Jm + r**2 * d[k], Bm + Kb * Km / R, Km / R
         kp.append(J_eff * bandwidth**2 / K_bar)
         kd.append(max(0.0, 2.0 * J_eff * bandwidth - B_eff) / K_bar)
     return np.array(kp), np.array(kd)
 
 
-def joint_pd_component(models: RobotModels) -> Component:
-    """The :class:`Component` ``<robot>_pd_motor`` of a robot with a DC motor on every joint."""
+def joint_pd_component(models: RobotModels, num: NumericModel | None = None) -> Component:
+    """The :class:`Component` ``<robot>_pd_motor`` of a robot with a DC motor on every joint (``num``: its numeric
+    model, if built already)."""
     robot = models.robot
     if not robot.has_actuators:
         raise ValueError(f"{robot.name}: the motor-angle PD needs a DC motor (actuator) on every joint")
@@ -55,13 +56,10 @@ def joint_pd_component(models: RobotModels) -> Component:
         robot.source,
         "independent-joint PD control on motor angles (Eq. 47)",
     )
-    kp, kd = default_gains(models)
-    for k in range(n):
-        name = robot.joints[k].name
-        b.parameter(f"Kp[{k + 1}]", float(kp[k]), "V/rad", f"proportional gain K_p of joint {name} (Eq. 47)")
-    for k in range(n):
-        name = robot.joints[k].name
-        b.parameter(f"Kd[{k + 1}]", float(kd[k]), "V.s/rad", f"derivative gain K_d of joint {name} (Eq. 47)")
+    kp, kd = default_gains(models, num=num)
+    joint = [j.name for j in robot.joints]
+    b.parameters("Kp", kp.tolist(), "V/rad", lambda k: f"proportional gain K_p of joint {joint[k]} (Eq. 47)")
+    b.parameters("Kd", kd.tolist(), "V.s/rad", lambda k: f"derivative gain K_d of joint {joint[k]} (Eq. 47)")
     for label, unit, text in (
         ("theta_d", "rad", "motor-angle set point theta_d = q_d / r"),
         ("theta_m", "rad", "motor angle"),

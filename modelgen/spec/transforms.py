@@ -12,6 +12,20 @@ def translation(x: sp.Expr = 0, y: sp.Expr = 0, z: sp.Expr = 0) -> sp.Matrix:
     return sp.Matrix([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1]])
 
 
+def joint_motion(axis: Sequence[sp.Expr], prismatic: bool, q: sp.Expr) -> sp.Matrix:
+    """4×4 transform of a joint's motion by ``q`` along (prismatic) or about (revolute, Rodrigues) the unit
+    ``axis``."""
+    ax = sp.Matrix(axis)
+    T = sp.eye(4)
+    if prismatic:
+        T[:3, 3] = ax * q
+        return T
+    c, s = sp.cos(q), sp.sin(q)
+    K = sp.Matrix([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
+    T[:3, :3] = (sp.eye(3) + s * K + (1 - c) * K * K).applyfunc(sp.expand)
+    return T
+
+
 def rot_x(a: sp.Expr) -> sp.Matrix:
     """4×4 rotation about x by angle ``a``."""
     c, s = sp.cos(a), sp.sin(a)

@@ -409,17 +409,9 @@ class _Importer:
         value = locked[str(element.get("name"))]
         if value == 0:
             return T
-        axis = sp.Matrix(self.axis(element, field))
-        if element.get("type") == "prismatic":
-            v = to_sympy_number(value)
-            return T * tf.translation(*(axis * v))
-        angle = _angle(value)
-        c, s_ = sp.cos(angle), sp.sin(angle)
-        cross = sp.Matrix([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-        R = (c * sp.eye(3) + s_ * cross + (1 - c) * axis * axis.T).applyfunc(sp.expand)
-        M = sp.eye(4)
-        M[:3, :3] = R
-        return T * M
+        prismatic = element.get("type") == "prismatic"
+        q = to_sympy_number(value) if prismatic else _angle(value)
+        return T * tf.joint_motion(self.axis(element, field), prismatic, q)
 
     def hanging(
         self, link: _Link, T: sp.Matrix, links: dict[str, _Link], locked: dict[str, float], skip: ET.Element | None
