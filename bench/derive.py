@@ -26,7 +26,7 @@ CHILD = r"""
 import json, resource, sys, time
 t0 = time.perf_counter()
 import modelgen
-from modelgen.emit.model_functions import model_functions
+from modelgen.emit.model_functions import dynamics_files, model_functions
 t1 = time.perf_counter()
 robot = modelgen.load_robot(sys.argv[1])
 t2 = time.perf_counter()
@@ -34,7 +34,7 @@ model = modelgen.derive(robot)
 t3 = time.perf_counter()
 base = modelgen.base_parameters(model)
 t4 = time.perf_counter()
-code = model_functions(model)
+code = dynamics_files("bench", model_functions(model, base=base))
 t5 = time.perf_counter()
 num = modelgen.numeric(model)
 t6 = time.perf_counter()
@@ -43,7 +43,7 @@ ok = all(c.passed for c in run_checks(model, samples=10))
 t7 = time.perf_counter()
 print(json.dumps({
     "robot": robot.name, "dof": robot.dof, "theta": len(model.theta), "base": base.count,
-    "intermediates": len(model.tape.definitions), "c_bytes": sum(len(c) for c in code.values()),
+    "intermediates": len(model.tape.definitions), "c_bytes": len(code["bench_dynamics.c"]),
     "load_s": t2 - t1, "derive_s": t3 - t2, "base_s": t4 - t3, "ccode_s": t5 - t4, "numeric_s": t6 - t5,
     "checks_s": t7 - t6, "checks_ok": ok,
     "target_s": (t5 - t2), "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
@@ -53,7 +53,9 @@ print(json.dumps({
 
 def run(path: Path) -> dict[str, float | str | int]:
     """Benchmark one robot in a child process."""
-    out = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, check=True)
+    out = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True)
+    if out.returncode:
+        raise SystemExit(f"{path}: the benchmark failed:\n{out.stderr.strip()}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

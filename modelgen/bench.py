@@ -25,7 +25,7 @@ def bench_model(model: SymbolicModel, cflags: str = "-O2", compiler: str | None 
     prefix = "bench"
     files = dynamics_files(prefix, model_functions(model, prefix=prefix))
     num = numeric(model)
-    Y = model.lumped_Y if model.lumped_Y is not None else model.Y_std_compact
+    Y = model.lumped_Y if model.lumped_Y is not None else model.Y_recursive_compact
     harness = (
         environment()
         .get_template("bench/main.c.j2")

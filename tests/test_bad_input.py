@@ -105,7 +105,6 @@ CASES: dict[str, str | tuple[str, ...]] = {
     "unsupported_suffix.txt": "<file>",
     "not_utf8.yaml": "<file>",
     # URDF
-    "urdf_branching_tree.urdf": "link[link1]",
     "urdf_floating_joint.urdf": "joint[elbow].type",
     "urdf_doctype_entity.urdf": "line",
     "urdf_malformed.urdf": "line",

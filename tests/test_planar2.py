@@ -83,7 +83,7 @@ def test_base_parameters_are_the_five_of_errata(planar2):
     assert base.count == 5
     assert base.independent == (0, 2, 3, 6, 8)
     assert (base.theta_b - expected).applyfunc(sp.expand) == sp.zeros(5, 1)
-    lhs = (base.Y_b * base.theta_b - planar2.Y * theta).applyfunc(sp.expand)
+    lhs = (base.Y_b(planar2) * base.theta_b - planar2.Y * theta).applyfunc(sp.expand)
     assert lhs == sp.zeros(2, 1)
 
 

@@ -371,10 +371,6 @@ def test_gravity_default_and_override(tmp_path: Path) -> None:
 _CHAIN = '<link name="base"/>' + _joint("j1", "base", "a") + _link("a")
 
 ERROR_CASES = {
-    "branching": (
-        _CHAIN + _joint("j2", "a", "b") + _link("b") + _joint("j3", "a", "c") + _link("c"),
-        ["link[a]", "serial chain", "--tip", "j2 and j3"],
-    ),
     "two_parents": (
         _CHAIN + _link("b") + _joint("j2", "a", "b") + _joint("j3", "base", "b"),
         ["link[b]", "parent", "j2 and j3"],
@@ -395,9 +391,13 @@ ERROR_CASES = {
         ["joint[free].type", "floating"],
     ),
     "planar": (_CHAIN + _joint("pl", "a", "b", "planar") + _link("b"), ["joint[pl].type", "planar"]),
-    "mimic": (
-        _CHAIN + _joint("m", "a", "b", inner='<mimic joint="j1"/>') + _link("b"),
-        ["joint[m].mimic", "mimic"],
+    "mimic_of_a_fixed_joint": (
+        _CHAIN
+        + _joint("f", "a", "b", "fixed")
+        + _link("b")
+        + _joint("m", "b", "c", inner='<mimic joint="f"/>')
+        + _link("c"),
+        ["joint[m].mimic.joint", "moving joint", "'f'"],
     ),
     "unknown_type": (_CHAIN + _joint("k", "a", "b", "ball") + _link("b"), ["joint[k].type", "'ball'"]),
     "only_fixed": (
@@ -605,7 +605,7 @@ def test_safe_identifier() -> None:
 
 
 def test_mimic_joints() -> None:
-    """A mimic joint follows its leader: locked with it (at m q + b), refused while both would move."""
+    """A mimic joint follows its leader: locked with it (at m q + b), or moving with it as q2 = m q1 + b."""
     mimic = '<mimic joint="j1" multiplier="2" offset="0.1"/>'
     text = (
         '<link name="base"/>'
@@ -614,14 +614,42 @@ def test_mimic_joints() -> None:
         + _joint("j2", "a", "b").replace("</joint>", mimic + "</joint>")
         + _link("b")
     )
-    with pytest.raises(RobotSpecError, match=r"joint\[j2\]\.mimic: expected its leader j1 locked \(--lock j1=VALUE\)"):
-        parse_urdf(_urdf(text))
     text += _joint("j3", "b", "c") + _link("c")
     robot = parse_urdf(_urdf(text), lock={"j1": 0.25})
     assert [j.name for j in robot.joints] == ["j3"]
     # j1 at 0.25 and j2 at 2 * 0.25 + 0.1 about z: j3's pre is Rz(0.85) (both joints at the origin, axis z)
     pre = np.array(robot.joints[0].pre.evalf(), dtype=float)
     np.testing.assert_allclose(pre[:3, :3], _f(tf.rot_z(0.85))[:3, :3], rtol=0, atol=1e-14)
+
+
+def test_mimic_joint_reduces_the_dynamics_to_its_leader() -> None:
+    """Moving with its leader, q2 = 2 q1 + 0.1: the model has the coordinates (q1, q3), and its D, C, φ are those of
+    the same URDF without the mimic (three coordinates) reduced by G = [[1, 0], [2, 0], [0, 1]]: Gᵀ D G, Gᵀ C G, Gᵀ φ.
+    """
+    mimic = '<mimic joint="j1" multiplier="2" offset="0.1"/>'
+    y_axis = '<origin xyz="0.3 0 0.1" rpy="0.2 0 0"/><axis xyz="0 1 0"/>'
+    body = (
+        '<link name="base"/>'
+        + _joint("j1", "base", "a")
+        + _link("a")
+        + _joint("j2", "a", "b", inner=y_axis + "MIMIC")
+        + _link("b")
+        + _joint("j3", "b", "c", inner=y_axis)
+        + _link("c")
+    )
+    reduced = modelgen.numeric(modelgen.derive(parse_urdf(_urdf(body.replace("MIMIC", mimic)))))
+    full = modelgen.numeric(modelgen.derive(parse_urdf(_urdf(body.replace("MIMIC", "")))))
+    assert reduced.n == 2 and full.n == 3
+    G = np.array([[1.0, 0.0], [2.0, 0.0], [0.0, 1.0]])
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        q, qd, v = rng.uniform(-2, 2, 2), rng.normal(size=2), rng.normal(size=2)
+        qf = G @ q + np.array([0.0, 0.1, 0.0])
+        np.testing.assert_allclose(reduced.D(q), G.T @ full.D(qf) @ G, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(reduced.C(q, qd), G.T @ full.C(qf, G @ qd) @ G, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(reduced.phi(q), G.T @ full.phi(qf), rtol=1e-12, atol=1e-14)
+        Y = reduced.Y(q, qd, v, qd)
+        np.testing.assert_allclose(Y @ reduced.theta, G.T @ full.Y(qf, G @ qd, G @ v, G @ qd) @ full.theta, rtol=1e-12)
 
 
 def test_parameters_of_renamed_links_name_the_urdf_link() -> None:

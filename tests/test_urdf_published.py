@@ -2,7 +2,10 @@
 compared with Pinocchio's own URDF parser and algorithms at random states: D (crba), φ (generalized gravity),
 C q̇ and the Christoffel C v (nonLinearEffects, by polarisation), Y θ with v ≠ q̇, inverse (rnea) and forward (aba)
 dynamics.  The joints modelgen locks (``--lock``, everything off the ``--tip`` path, mimic joints with their
-leader) are locked in Pinocchio too (``buildReducedModel``) at the same values."""
+leader) are locked in Pinocchio too (``buildReducedModel``) at the same values.  Kinematic trees (hands, legged
+robots, two arms on a torso) and mimic joints reduced to the independent coordinates are compared with
+Pinocchio's own mimic joints (``buildModelFromUrdf(..., mimic=True)``); Pinocchio orders sibling joints by name,
+modelgen in file order, so the comparison permutes the coordinates by name."""
 
 from __future__ import annotations
 
@@ -46,11 +49,13 @@ CASES = {
 
 def _q(model, values: dict[str, float]) -> np.ndarray:
     """A configuration of ``model`` with joint ``name`` at ``values[name]`` (0 otherwise; continuous joints
-    take (cos, sin))."""
+    take (cos, sin); mimic joints follow their leader)."""
     q = pin.neutral(model)
     for jid in range(1, model.njoints):
         name, joint = model.names[jid], model.joints[jid]
         value = values.get(name, 0.0)
+        if joint.nq == 0:  # a mimic joint: no coordinate of its own
+            continue
         if joint.nq == 2:
             q[joint.idx_q : joint.idx_q + 2] = (math.cos(value), math.sin(value))
         else:
@@ -131,9 +136,77 @@ def test_names_are_mapped_and_recorded() -> None:
     assert dict(robot.renamed) == {"robot:2dof_planar": "robot_2dof_planar"}
 
 
-def test_a_tree_without_a_tip_names_the_branch_and_the_options() -> None:
-    with pytest.raises(RobotSpecError, match=r"link\[panda_hand\]: expected one moving branch .*--tip LINK"):
-        modelgen.load_robot(_robots_dir() / "panda_description/urdf/panda.urdf")
+#: (URDF, coordinates, joints with the mimic ones): trees and mimic joints, whole robots
+TREES = {
+    "panda_with_fingers": ("panda_description/urdf/panda.urdf", 8, 9),
+    "allegro_hand": ("allegro_hand_description/urdf/allegro_right_hand.urdf", 16, 16),
+    "solo12": ("solo_description/robots/solo12.urdf", 12, 12),
+    "baxter": ("baxter_description/urdf/baxter.urdf", 17, 19),
+}
+SLOW_TREES = {
+    "pr2": ("pr2_description/urdf/pr2.urdf", 20, 30),
+    "talos_reduced": ("talos_data/robots/talos_reduced.urdf", 32, 32),
+}
+
+
+def _compare_tree(rel_path: str, dof: int, joints: int) -> None:
+    path = _robots_dir() / rel_path
+    robot = modelgen.load_robot(path)
+    assert (robot.dof, len(robot.joints), robot.is_tree) == (dof, joints, True)
+    num = modelgen.numeric(modelgen.derive(robot))
+    model = pin.buildModelFromUrdf(str(path), mimic=True)
+    data = model.createData()
+    original = {safe: k.split(":", 1)[1] for k, safe in robot.renamed if k.startswith("joint:")}
+    names = [original.get(j.name, j.name) for j in robot.coordinates]
+    P = np.zeros((dof, dof))  # ours = P · Pinocchio's
+    for a, name in enumerate(names):
+        P[a, model.joints[model.getJointId(name)].idx_v] = 1.0
+    assert model.nv == dof and np.allclose(P.sum(axis=0), 1.0)
+    rng = np.random.default_rng(11)
+    theta = np.asarray(num.theta, dtype=float)
+    for _ in range(3):
+        angles = rng.uniform(-np.pi, np.pi, dof)
+        q = _q(model, dict(zip(names, angles)))
+        qd, qdd, v, vd, u = (rng.normal(0.0, 1.0, dof) for _ in range(5))
+        D = pin.crba(model, data, q)
+        D = P @ (np.triu(D) + np.triu(D, 1).T) @ P.T
+        g = P @ pin.computeGeneralizedGravity(model, data, q)
+        c = {k: P @ pin.nonLinearEffects(model, data, q, P.T @ x) - g for k, x in (("s", qd + v), ("qd", qd), ("v", v))}
+        Cv = 0.5 * (c["s"] - c["qd"] - c["v"])
+        _rel(num.D(angles), D, 1e-9, f"{rel_path}: D")
+        _rel(num.phi(angles), g, 1e-9, f"{rel_path}: phi")
+        _rel(num.C(angles, qd) @ qd, c["qd"], 1e-9, f"{rel_path}: C qd")
+        _rel(num.C(angles, qd) @ v, Cv, 1e-9, f"{rel_path}: C v")
+        _rel(num.Y(angles, qd, v, vd) @ theta, D @ vd + Cv + g, 1e-9, f"{rel_path}: Y theta")
+        _rel(num.inverse_dynamics(angles, qd, qdd), D @ qdd + c["qd"] + g, 1e-9, f"{rel_path}: inverse dynamics")
+        # Pinocchio's ABA does not take mimic joints: D q̈ = u − h solved from its CRBA and RNEA
+        _rel(num.forward_dynamics(angles, qd, u), np.linalg.solve(D, u - c["qd"] - g), 1e-9, f"{rel_path}: fd")
+
+
+@pytest.mark.parametrize("case", sorted(TREES))
+def test_published_tree_and_mimic_joints_match_pinocchio(case: str) -> None:
+    _compare_tree(*TREES[case])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(SLOW_TREES))
+def test_large_published_trees_match_pinocchio(case: str) -> None:
+    _compare_tree(*SLOW_TREES[case])
+
+
+def test_a_tree_keeps_its_branches_and_depth_first_order() -> None:
+    """Panda with its hand: 7 arm joints, finger 1 on link 7's hand, finger 2 its mimic (q = q_finger1)."""
+    robot = modelgen.load_robot(_robots_dir() / "panda_description/urdf/panda.urdf")
+    assert [j.name for j in robot.joints] == [f"panda_joint{k}" for k in range(1, 8)] + [
+        "panda_finger_joint1",
+        "panda_finger_joint2",
+    ]
+    assert robot.parents == (-1, 0, 1, 2, 3, 4, 5, 6, 6)
+    mimic = robot.joints[8].mimic
+    assert mimic is not None and (mimic.leader, mimic.multiplier, mimic.offset) == (7, 1, 0)
+    assert robot.dof == 8 and [j.name for j in robot.coordinates][-1] == "panda_finger_joint1"
+    solo = modelgen.load_robot(_robots_dir() / "solo_description/robots/solo12.urdf")
+    assert [j.name for j in solo.joints][:4] == ["FL_HAA", "FL_HFE", "FL_KFE", "FR_HAA"]  # a leg, then the next
 
 
 def test_a_mimic_joint_follows_its_locked_leader() -> None:

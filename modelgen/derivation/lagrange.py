@@ -15,68 +15,16 @@ from functools import cached_property
 
 import sympy as sp
 
-from ..spec.robot import Inertial, RobotSpec
-from .dual import Dual, cross, dot
+from ..spec.robot import RobotSpec
+from .christoffel import ChristoffelForms, christoffel_forms
+from .coriolis import coriolis_matrix
 from .kinematics import LinkKinematics, record_kinematics
 from .lumped import lump
+from .reduction import CoordinateMap
 from .rnea import rnea, slotine_li_regressor
+from .spatial import STANDARD_NAMES, pair_coefficients, standard_parameters
+from .spatial import cross as cross3
 from .tape import Tape
-
-STANDARD_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
-
-
-def standard_parameters(inertial: Inertial) -> list[sp.Expr]:
-    """The ten standard parameters of a link about its frame origin.
-
-    (m, m c, I_o) with I_o = I_c + m (cᵀc·1 − c cᵀ) (parallel-axis theorem), in
-    Pinocchio's order (m, mc_x, mc_y, mc_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz).
-    """
-    m = inertial.mass
-    c = sp.Matrix(inertial.com)
-    Io = inertial.tensor() + m * ((c.T * c)[0] * sp.eye(3) - c * c.T)
-    Io = Io.applyfunc(sp.expand)
-    return [
-        m,
-        sp.expand(m * c[0]),
-        sp.expand(m * c[1]),
-        sp.expand(m * c[2]),
-        Io[0, 0],
-        Io[0, 1],
-        Io[1, 1],
-        Io[0, 2],
-        Io[1, 2],
-        Io[2, 2],
-    ]
-
-
-def _link_coefficients(link: LinkKinematics, tape: Tape) -> list[dict[tuple[int, int], Dual]]:
-    """D_l entries (j ≤ k) of the ten standard parameters of one link, as duals."""
-
-    def dual(x: sp.Expr) -> Dual:
-        return Dual(sp.sympify(x), tape.grad(x))
-
-    cols = len(link.jacobian_v)
-    V = [[dual(x) for x in link.jacobian_v[j]] for j in range(cols)]
-    W = [[dual(x) for x in link.jacobian_w[j]] for j in range(cols)]
-    coeffs: list[dict[tuple[int, int], Dual]] = [{} for _ in STANDARD_NAMES]
-    for j in range(cols):
-        for k in range(j, cols):
-            entries = [dot(V[j], V[k])]
-            cr = [a + b for a, b in zip(cross(V[j], W[k]), cross(V[k], W[j]))]
-            entries += cr
-            wj, wk = W[j], W[k]
-            entries += [
-                wj[0] * wk[0],
-                wj[0] * wk[1] + wj[1] * wk[0],
-                wj[1] * wk[1],
-                wj[0] * wk[2] + wj[2] * wk[0],
-                wj[1] * wk[2] + wj[2] * wk[1],
-                wj[2] * wk[2],
-            ]
-            for p, d in enumerate(entries):
-                if not d.is_zero():
-                    coeffs[p][(j, k)] = d
-    return coeffs
 
 
 @dataclass
@@ -98,12 +46,11 @@ class SymbolicModel:
     theta_std: tuple[sp.Symbol, ...]
     theta_std_values: tuple[sp.Expr, ...]
     D_compact: sp.Matrix
-    dD_compact: list[sp.Matrix]  # dD_compact[i] = ∂D/∂q_i
-    C_compact: sp.Matrix
+    C_compact: sp.Matrix  # Christoffel C (Eq. 3) by :mod:`.coriolis`, O(n³)
     phi_compact: sp.Matrix
-    Y_std_compact: sp.Matrix
     geometry_symbols: tuple[sp.Symbol, ...]
     links: list[LinkKinematics] = field(default_factory=list, repr=False)
+    coordinates: CoordinateMap | None = field(default=None, repr=False)  # G of the mimic joints
     lumped_theta: tuple[sp.Expr, ...] | None = None
     lumped_Y: sp.Matrix | None = None
     timings: dict[str, float] = field(default_factory=dict)
@@ -148,7 +95,7 @@ class SymbolicModel:
         """Regressor Y(q, q̇, v, v̇) with D v̇ + C v + φ = Y θ (Eq. 8)."""
         if self.lumped_Y is not None:
             return self.lumped_Y
-        full = self.tape.substitute(list(self.Y_std_compact))
+        full = self.tape.substitute(list(self.Y_recursive_compact))
         return sp.Matrix(self.n, len(self.theta_std), full)
 
     @property
@@ -196,12 +143,12 @@ class SymbolicModel:
     @cached_property
     def J(self) -> sp.Matrix:
         """J = diag(J_mk / r_k²) of Eq. (50) (zero without actuators)."""
-        return sp.diag(*[j.actuator.reflected_inertia if j.actuator else 0 for j in self.robot.joints])
+        return sp.diag(*[j.actuator.reflected_inertia if j.actuator else 0 for j in self.robot.coordinates])
 
     @cached_property
     def B_bar(self) -> sp.Matrix:
         """B̄ = diag((B_mk + K_bk K_mk / R_k) / r_k²) of Eq. (50)."""
-        return sp.diag(*[j.actuator.reflected_damping if j.actuator else 0 for j in self.robot.joints])
+        return sp.diag(*[j.actuator.reflected_damping if j.actuator else 0 for j in self.robot.coordinates])
 
     @property
     def Y_actuated(self) -> sp.Matrix:
@@ -213,11 +160,29 @@ class SymbolicModel:
         """[θ; J_k; B̄_k] matching :attr:`Y_actuated`."""
         return self.theta.col_join(sp.Matrix(self.J.diagonal())).col_join(sp.Matrix(self.B_bar.diagonal()))
 
+    # -- the textbook Lagrangian forms (lazy: O(n⁴), for the lumped θ and the tests) -------
+    @cached_property
+    def christoffel(self) -> ChristoffelForms:
+        """∂D/∂q, C and the standard-parameter Y by Christoffel symbols (:mod:`.christoffel`)."""
+        return christoffel_forms(self)
+
+    @property
+    def dD_compact(self) -> list[sp.Matrix]:
+        """∂D/∂q_i (``dD_compact[i]``), by the product rule on the Jacobian entries."""
+        return self.christoffel.dD
+
+    @property
+    def Y_std_compact(self) -> sp.Matrix:
+        """The standard-parameter regressor by the Lagrangian construction (Eq. 8), O(n⁴) terms."""
+        return self.christoffel.Y_std
+
     # -- recursive forms (recorded on the same tape) -------------------------------
     @cached_property
     def bias_compact(self) -> sp.Matrix:
         """h = C(q, q̇) q̇ + φ(q) by recursive Newton–Euler (:mod:`modelgen.rnea`), in tape symbols."""
-        return sp.Matrix(rnea(self.links, self.tape, self.qd, [sp.Integer(0)] * self.n, self.theta_std))
+        G = self._coordinates
+        tau = rnea(self.links, self.tape, G.expand(self.qd), [sp.Integer(0)] * G.joints, self.theta_std)
+        return sp.Matrix(tau if G.identity else [self.tape.leaf(x) for x in G.vector(tau)])
 
     @cached_property
     def Y_recursive_compact(self) -> sp.Matrix:
@@ -226,7 +191,15 @@ class SymbolicModel:
         Equal to :attr:`Y_std_compact` (the Lagrangian/Christoffel construction) but O(n²)
         instead of O(n³); the generated C uses it.
         """
-        return slotine_li_regressor(self.links, self.tape, self.qd, self.v, self.vd, self.theta_std)
+        G = self._coordinates
+        Y = slotine_li_regressor(
+            self.links, self.tape, G.expand(self.qd), G.expand(self.v), G.expand(self.vd), self.theta_std
+        )
+        return Y if G.identity else G.rows(Y).applyfunc(self.tape.leaf)
+
+    @property
+    def _coordinates(self) -> CoordinateMap:
+        return self.coordinates if self.coordinates is not None else CoordinateMap.of(self.robot)
 
 
 def derive(robot: RobotSpec) -> SymbolicModel:
@@ -243,75 +216,41 @@ def derive(robot: RobotSpec) -> SymbolicModel:
     vd = tuple(sp.Symbol(f"vd{i + 1}", real=True) for i in range(n))
     tape = Tape(q)
     links = record_kinematics(robot, tape)
+    coords = CoordinateMap.of(robot)
     t1 = time.perf_counter()
 
     theta_std: list[sp.Symbol] = []
     theta_values: list[sp.Expr] = []
-    Dl: list[dict[tuple[int, int], Dual]] = []
-    phil: list[list[sp.Expr]] = []
+    D_terms: dict[tuple[int, int], list[sp.Expr]] = {}
+    phi_terms: list[list[sp.Expr]] = [[] for _ in links]
     for i, (joint, link) in enumerate(zip(robot.joints, links)):
-        theta_std += [sp.Symbol(f"{name}_{i + 1}", real=True) for name in STANDARD_NAMES]
+        th = [sp.Symbol(f"{name}_{i + 1}", real=True) for name in STANDARD_NAMES]
+        theta_std += th
         theta_values += standard_parameters(joint.inertial)
-        coeffs = _link_coefficients(link, tape)
-        for p, entries in enumerate(coeffs):
-            recorded = {jk: Dual(tape.leaf(d.value), tuple(tape.leaf(g) for g in d.grad)) for jk, d in entries.items()}
-            Dl.append(recorded)
-            if p == 0:
-                pot = tape.grad(link.height)
-            elif p <= 3:
-                pot = tape.grad(link.gravity[p - 1])
-            else:
-                pot = (sp.Integer(0),) * n
-            phil.append([-x for x in pot])
+        V, W = link.jacobian_v, link.jacobian_w
+        for a, j in enumerate(link.ancestors):
+            # D_jk = Σ_i J_ijᵀ M_i J_ik (Eq. 2), ten coefficients per pair of joints moving link i
+            for k in link.ancestors[a:]:
+                coeffs = pair_coefficients(V[j], W[j], V[k], W[k])
+                D_terms.setdefault((j, k), []).extend(t * tape.leaf(c) for t, c in zip(th, coeffs) if c != 0)
+            # φ_j = ∂P/∂q_j = −J_ijᵀ (m g_i, (m c) × g_i) summed over the links (Eq. 3): the gravity wrench
+            g = link.gravity
+            coeffs = [-(V[j][0] * g[0] + V[j][1] * g[1] + V[j][2] * g[2]), *(-x for x in cross3(g, W[j]))]
+            phi_terms[j].extend(t * tape.leaf(c) for t, c in zip(th[:4], coeffs) if c != 0)
     t2 = time.perf_counter()
-
-    def entry(dl: dict[tuple[int, int], Dual], j: int, k: int) -> Dual | None:
-        return dl.get((j, k) if j <= k else (k, j))
-
-    def value(dl: dict[tuple[int, int], Dual], j: int, k: int) -> sp.Expr:
-        d = entry(dl, j, k)
-        return d.value if d is not None else sp.Integer(0)
-
-    def part(dl: dict[tuple[int, int], Dual], j: int, k: int, i: int) -> sp.Expr:
-        d = entry(dl, j, k)
-        return d.grad[i] if d is not None else sp.Integer(0)
-
-    r = len(theta_std)
-    Y_std = sp.zeros(n, r)
-    for l_, dl in enumerate(Dl):
-        if not dl and all(x == 0 for x in phil[l_]):
-            continue
-        for k in range(n):
-            acc = phil[l_][k]
-            for j in range(n):
-                acc += value(dl, k, j) * vd[j]
-                for i in range(n):
-                    gamma = part(dl, k, j, i) + part(dl, k, i, j) - part(dl, i, j, k)
-                    if gamma != 0:
-                        acc += sp.Rational(1, 2) * gamma * qd[i] * v[j]
-            Y_std[k, l_] = tape.leaf(acc)
-    t3 = time.perf_counter()
-
+    D_sums = {jk: sp.Add(*terms) for jk, terms in D_terms.items()}
+    phi_sums = [sp.Add(*terms) for terms in phi_terms]
+    C_full = coriolis_matrix(links, tape, coords.expand(qd), theta_std)
+    if not coords.identity:  # mimic joints: reduce to the independent coordinates (:mod:`.reduction`)
+        D_sums = coords.pairs(D_sums)
+        phi_sums = coords.vector(phi_sums)
+        C_full = coords.matrix(C_full)
     D = sp.zeros(n, n)
-    dD = [sp.zeros(n, n) for _ in range(n)]
-    for j in range(n):
-        for k in range(j, n):
-            D[j, k] = D[k, j] = tape.leaf(sum((th * value(dl, j, k) for th, dl in zip(theta_std, Dl)), sp.Integer(0)))
-            for i in range(n):
-                dD[i][j, k] = dD[i][k, j] = tape.leaf(
-                    sum((th * part(dl, j, k, i) for th, dl in zip(theta_std, Dl)), sp.Integer(0))
-                )
-    C = sp.zeros(n, n)
-    for k in range(n):
-        for j in range(n):
-            C[k, j] = tape.leaf(
-                sum(
-                    (sp.Rational(1, 2) * (dD[i][k, j] + dD[j][k, i] - dD[k][i, j]) * qd[i] for i in range(n)),
-                    sp.Integer(0),
-                )
-            )
-    phi = sp.Matrix([tape.leaf(sum((th * ph[k] for th, ph in zip(theta_std, phil)), sp.Integer(0))) for k in range(n)])
-    t4 = time.perf_counter()
+    for (j, k), total in sorted(D_sums.items()):
+        D[j, k] = D[k, j] = tape.leaf(total)
+    phi = sp.Matrix([tape.leaf(total) for total in phi_sums])
+    C = C_full.applyfunc(tape.leaf)
+    t3 = time.perf_counter()
     kin_symbols = set()
     for _, e in tape.definitions:
         kin_symbols |= e.free_symbols
@@ -328,22 +267,20 @@ def derive(robot: RobotSpec) -> SymbolicModel:
         theta_std=tuple(theta_std),
         theta_std_values=tuple(theta_values),
         D_compact=D,
-        dD_compact=dD,
         C_compact=C,
         phi_compact=phi,
-        Y_std_compact=Y_std,
         geometry_symbols=geometry,
         links=links,
+        coordinates=coords,
     )
     if robot.regressor == "lumped":
         model.lumped_theta, model.lumped_Y = lump(model)
-    t5 = time.perf_counter()
+    t4 = time.perf_counter()
     model.timings = {
         "kinematics": t1 - t0,
         "inertia_coefficients": t2 - t1,
-        "regressor": t3 - t2,
-        "D_C_phi": t4 - t3,
-        "lumping": t5 - t4,
-        "total": t5 - t0,
+        "D_C_phi": t3 - t2,
+        "lumping": t4 - t3,
+        "total": t4 - t0,
     }
     return model

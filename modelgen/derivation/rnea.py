@@ -7,6 +7,9 @@ link frames (spatial vectors ordered (linear, angular)):
               A_i = X_i A_{i-1} + S_i q̈_i + V_i × S_i q̇_i,   A_0 = (−g, 0)
     backward  F_i = M_i A_i + V_i ×* (M_i V_i) + Σ_children X_cᵀ F_c,   τ_i = S_iᵀ F_i
 
+(V_{i-1} stands for the velocity of the parent link p(i): the recursion runs over kinematic trees as
+well as chains, children after their parents.)
+
 with M_i the spatial inertia of link i from its ten standard parameters
 (m, m c, I_o).  The vector C q̇ is the same for every factorisation of C, so
 this gives h = C q̇ + φ = RNEA(q, q̇, 0) exactly as the Christoffel form does;
@@ -21,13 +24,9 @@ from collections.abc import Sequence
 import sympy as sp
 
 from .kinematics import LinkKinematics
+from .spatial import Vec, force_cross, inertia_times
+from .spatial import cross as _cross
 from .tape import Tape
-
-Vec = list[sp.Expr]
-
-
-def _cross(a: Sequence[sp.Expr], b: Sequence[sp.Expr]) -> Vec:
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
 def _rt(R: list[list[sp.Expr]], x: Sequence[sp.Expr]) -> Vec:
@@ -52,12 +51,15 @@ def rnea(
     n = len(links)
     leaf = tape.leaf
     zero = sp.Integer(0)
-    v: Vec = [zero] * 3
-    w: Vec = [zero] * 3
-    a: Vec = [-g for g in links[0].base_gravity] if gravity else [zero] * 3
-    al: Vec = [zero] * 3
+    motion: list[tuple[Vec, Vec, Vec, Vec]] = []  # (v, ω, a, α) of every link
     forces: list[tuple[Vec, Vec]] = []
     for i, link in enumerate(links):
+        if link.parent >= 0:
+            v, w, a, al = motion[link.parent]
+        else:
+            v, w = [zero] * 3, [zero] * 3
+            a = [-g for g in link.base_gravity] if gravity else [zero] * 3
+            al = [zero] * 3
         R, p = link.rotation, link.position
         sv, sw = link.jacobian_v[i], link.jacobian_w[i]  # joint twist S_i in frame i
         # X_i V_{i-1}:  ω' = Rᵀ ω,  v' = Rᵀ (v + ω × p)
@@ -74,69 +76,30 @@ def rnea(
         a = [leaf(ax[k] + sv[k] * qdd[i] + (c1[k] + c2[k]) * qd[i]) for k in range(3)]
         al = [leaf(alx[k] + sw[k] * qdd[i] + c3[k] * qd[i]) for k in range(3)]
         v, w = v_new, w_new
-        m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz = theta[10 * i : 10 * i + 10]
-        h = [hx, hy, hz]
-        I = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]
-
-        def momentum(lin: Vec, ang: Vec, h: Vec = h, I: list = I, m: sp.Expr = m) -> tuple[Vec, Vec]:
-            hw = _cross(h, ang)
-            hv = _cross(h, lin)
-            return (
-                [m * lin[k] - hw[k] for k in range(3)],
-                [hv[k] + sum((I[k][c] * ang[c] for c in range(3)), zero) for k in range(3)],
-            )
-
-        p_lin, p_ang = momentum(v, w)
-        p_lin = [leaf(x) for x in p_lin]
-        p_ang = [leaf(x) for x in p_ang]
-        ma_lin, ma_ang = momentum(a, al)
-        # V ×* P = [ω × p_lin ; v × p_lin + ω × p_ang]
-        t1 = _cross(w, p_lin)
-        t2 = _cross(v, p_lin)
-        t3 = _cross(w, p_ang)
-        f = [ma_lin[k] + t1[k] for k in range(3)]
-        nmom = [ma_ang[k] + t2[k] + t3[k] for k in range(3)]
+        motion.append((v, w, a, al))
+        th = theta[10 * i : 10 * i + 10]
+        P = [leaf(x) for x in inertia_times(th, v + w)]  # momentum M_i V_i
+        MA = inertia_times(th, a + al)
+        VP = force_cross(v + w, P)
+        f = [MA[k] + VP[k] for k in range(3)]
+        nmom = [MA[k] + VP[k] for k in range(3, 6)]
         forces.append((f, nmom))
     tau: list[sp.Expr] = [zero] * n
-    child: tuple[Vec, Vec] | None = None
-    for i in range(n - 1, -1, -1):
+    for i in range(n - 1, -1, -1):  # children come after their parents: their wrenches are complete here
         f, nmom = forces[i]
-        if child is not None:
-            cf, cn, R, p = child
-            f = [f[k] + cf[k] for k in range(3)]
-            nmom = [nmom[k] + cn[k] for k in range(3)]
         f = [leaf(x) for x in f]
         nmom = [leaf(x) for x in nmom]
         link = links[i]
         sv, sw = link.jacobian_v[i], link.jacobian_w[i]
         tau[i] = leaf(sum((sv[k] * f[k] + sw[k] * nmom[k] for k in range(3)), zero))
-        # carry the wrench into frame i-1: f' = R f, n' = R n + p × (R f)
-        Rf = _r(link.rotation, f)
-        Rn = _r(link.rotation, nmom)
-        pf = _cross(link.position, Rf)
-        child = ([x for x in Rf], [Rn[k] + pf[k] for k in range(3)], link.rotation, link.position)
+        if link.parent >= 0:
+            # carry the wrench into the parent's frame: f' = R f, n' = R n + p × (R f)
+            Rf = _r(link.rotation, f)
+            Rn = _r(link.rotation, nmom)
+            pf = _cross(link.position, Rf)
+            pf_, pn_ = forces[link.parent]
+            forces[link.parent] = ([pf_[k] + Rf[k] for k in range(3)], [pn_[k] + Rn[k] + pf[k] for k in range(3)])
     return tau
-
-
-def _inertia_times(theta_i: Sequence[sp.Symbol], lin: Vec, ang: Vec) -> tuple[Vec, Vec]:
-    """M_i x for the spatial inertia of the ten standard parameters (linear, angular)."""
-    m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz = theta_i
-    h = [hx, hy, hz]
-    inertia = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]
-    hw = _cross(h, ang)
-    hv = _cross(h, lin)
-    return (
-        [m * lin[k] - hw[k] for k in range(3)],
-        [hv[k] + sum((inertia[k][c] * ang[c] for c in range(3)), sp.Integer(0)) for k in range(3)],
-    )
-
-
-def _force_cross(v: Vec, w: Vec, f: Vec, n: Vec) -> tuple[Vec, Vec]:
-    """(v, ω) ×* (f, n) = (ω × f, v × f + ω × n)."""
-    a = _cross(w, f)
-    b = _cross(v, f)
-    c = _cross(w, n)
-    return a, [b[k] + c[k] for k in range(3)]
 
 
 def slotine_li_regressor(
@@ -166,9 +129,12 @@ def slotine_li_regressor(
     leaf = tape.leaf
     zero = sp.Integer(0)
     Y = sp.zeros(n, 10 * n)
-    a: Vec = [-g for g in links[0].base_gravity]
-    al: Vec = [zero] * 3
+    accelerations: list[tuple[Vec, Vec]] = []
     for i, link in enumerate(links):
+        if link.parent >= 0:
+            a, al = accelerations[link.parent]
+        else:
+            a, al = [-g for g in link.base_gravity], [zero] * 3
         R, p = link.rotation, link.position
         sv, sw = link.jacobian_v[i], link.jacobian_w[i]
         Vv = [leaf(sum((link.jacobian_v[j][k] * qd[j] for j in range(i + 1)), zero)) for k in range(3)]
@@ -187,13 +153,13 @@ def slotine_li_regressor(
         half = sp.Rational(1, 2)
         a = [leaf(ax[k] + sv[k] * vd[i] + half * (b1[k] + b2[k] + c1[k] + c2[k])) for k in range(3)]
         al = [leaf(alx[k] + sw[k] * vd[i] + half * (b3[k] + c3[k])) for k in range(3)]
+        accelerations.append((a, al))
         th = theta[10 * i : 10 * i + 10]
-        f, nm = _inertia_times(th, a, al)
-        mw_l, mw_a = _inertia_times(th, Wv, Ww)
-        mv_l, mv_a = _inertia_times(th, Vv, Vw)
-        x1, x2 = _force_cross(Vv, Vw, mw_l, mw_a)
-        y1, y2 = _force_cross(Wv, Ww, mv_l, mv_a)
-        F = [f[k] + half * (x1[k] + y1[k]) for k in range(3)] + [nm[k] + half * (x2[k] + y2[k]) for k in range(3)]
+        W, Vq = Wv + Ww, Vv + Vw
+        MA = inertia_times(th, a + al)
+        x = force_cross(Vq, inertia_times(th, W))
+        y = force_cross(W, inertia_times(th, Vq))
+        F = [MA[k] + half * (x[k] + y[k]) for k in range(6)]
         F = [sp.expand(e) for e in F]
         A = [[leaf(e.coeff(t)) for t in th] for e in F]  # F = A θ_i, linear in θ_i
         for j in range(i + 1):

@@ -23,9 +23,11 @@ ZERO = sp.Integer(0)
 class Tape:
     """Ordered intermediate definitions ``symbol = expr`` with ∂/∂q.
 
-    Symbols made by :meth:`define` carry their partials (themselves recorded on
-    the tape when non-trivial); symbols made by :meth:`define_leaf` do not
-    (second derivatives are never needed).
+    Symbols made by :meth:`define` can be differentiated: their partials are
+    computed when first asked for (by :meth:`grad` or :meth:`partial`) and then
+    recorded on the tape, so a derivation that never differentiates a quantity
+    never pays for it.  Symbols made by :meth:`leaf` cannot (second derivatives
+    are never needed).
     """
 
     def __init__(self, q: Sequence[sp.Symbol], prefix: str = "w"):
@@ -34,6 +36,7 @@ class Tape:
         self.prefix = prefix
         self.definitions: list[tuple[sp.Symbol, sp.Expr]] = []
         self.partials: dict[sp.Symbol, tuple[sp.Expr, ...]] = {}
+        self._differentiable: dict[sp.Symbol, int] = {}  # symbol → index of its definition
         self._leaves: set[sp.Symbol] = set()
         self._q_index = {s: k for k, s in enumerate(self.q)}
         self._known: dict[sp.Expr, sp.Symbol] = {}
@@ -53,19 +56,18 @@ class Tape:
         return False
 
     def define(self, expr: sp.Expr) -> sp.Expr:
-        """Record ``expr`` (with its partials); return its symbol, or ``expr``
+        """Record ``expr`` as differentiable; return its symbol, or ``expr``
         itself when it is trivial (a number, a symbol, c·symbol).  An
         expression recorded before returns the same symbol."""
         expr = sp.sympify(expr)
         if self._trivial(expr):
             return expr
         known = self._known.get(expr)
-        if known is not None and known in self.partials:
+        if known is not None and known in self._differentiable:
             return known
-        grads = tuple(self.leaf(g) for g in self.derivatives(expr))
         sym = self._symbol()
+        self._differentiable[sym] = len(self.definitions)
         self.definitions.append((sym, expr))
-        self.partials[sym] = grads
         self._known[expr] = sym
         return sym
 
@@ -84,9 +86,23 @@ class Tape:
         return sym
 
     # -- differentiation -------------------------------------------------------
-    def partial(self, expr: sp.Expr, k: int) -> sp.Expr:
-        """∂expr/∂q_k, by the chain rule through recorded symbols."""
-        expr = sp.sympify(expr)
+    def _differentiate(self, expr: sp.Expr) -> None:
+        """Record the partials of every differentiable symbol ``expr`` depends on (in definition order)."""
+        defs = self.definitions
+        pending: set[sp.Symbol] = set()
+        stack = [s for s in expr.free_symbols if s in self._differentiable and s not in self.partials]
+        while stack:
+            sym = stack.pop()
+            if sym in pending:
+                continue
+            pending.add(sym)
+            body = defs[self._differentiable[sym]][1]
+            stack.extend(s for s in body.free_symbols if s in self._differentiable and s not in self.partials)
+        for sym in sorted(pending, key=self._differentiable.__getitem__):
+            body = defs[self._differentiable[sym]][1]
+            self.partials[sym] = tuple(self.leaf(self._chain_rule(body, k)) for k in range(self.n))
+
+    def _chain_rule(self, expr: sp.Expr, k: int) -> sp.Expr:
         result = expr.diff(self.q[k]) if self.q[k] in expr.free_symbols else ZERO
         for sym in expr.free_symbols:
             grads = self.partials.get(sym)
@@ -98,6 +114,12 @@ class Tape:
                 result += expr.diff(sym) * grads[k]
         return result
 
+    def partial(self, expr: sp.Expr, k: int) -> sp.Expr:
+        """∂expr/∂q_k, by the chain rule through recorded symbols."""
+        expr = sp.sympify(expr)
+        self._differentiate(expr)
+        return self._chain_rule(expr, k)
+
     def derivatives(self, expr: sp.Expr) -> list[sp.Expr]:
         """[∂expr/∂q_0, …, ∂expr/∂q_{n-1}]."""
         return [self.partial(expr, k) for k in range(self.n)]
@@ -105,7 +127,8 @@ class Tape:
     def grad(self, value: sp.Expr) -> tuple[sp.Expr, ...]:
         """Partials of a value returned by :meth:`define` (numbers: zeros)."""
         value = sp.sympify(value)
-        if value in self.partials:
+        if value in self._differentiable:
+            self._differentiate(value)
             return self.partials[value]
         if value in self._q_index:
             return tuple(sp.Integer(int(k == self._q_index[value])) for k in range(self.n))

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import sympy as sp
 
-from ..evaluation.base_parameters import base_parameters
+from ..evaluation.base_parameters import BaseParameters, base_parameters
 from ..package import environment, read_template_file
 from .c_expr import c_expr, literal
 
@@ -95,8 +95,12 @@ def expression_function(
     )
 
 
-def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str, CFunction]:
+def model_functions(
+    model: SymbolicModel, prefix: str | None = None, base: BaseParameters | None = None
+) -> dict[str, CFunction]:
     """The model functions of ``model``, by short name (D, h, forward_dynamics, inverse_dynamics, C, phi, Y, Yb).
+
+    ``base``: the base parameters of ``model`` when already computed (Y_b takes their columns).
 
     Signatures (n joints, r = len(θ), g = geometry parameters)::
 
@@ -119,7 +123,7 @@ def model_functions(model: SymbolicModel, prefix: str | None = None) -> dict[str
     geo = CArgument("geo", model.geometry_symbols)
     lumped = model.lumped_Y is not None
     Y = model.lumped_Y if lumped else model.Y_recursive_compact
-    base = base_parameters(model)
+    base = base or base_parameters(model)
     Yb = sp.Matrix.hstack(*[Y[:, c] for c in base.independent])
     h = model.bias_compact
     n = model.n

@@ -34,13 +34,17 @@ class BaseParameters:
     K: np.ndarray  # Y[:, dependent] = Y[:, independent] @ K
     theta_b: sp.Matrix  # expressions of θ
     projection: sp.Matrix  # θ_b = projection · θ
-    Y_b: sp.Matrix
     residual: float  # max |Y_dep − Y_b K| / max |Y| over the samples
 
     @property
     def count(self) -> int:
         """Number of base parameters."""
         return len(self.independent)
+
+    def Y_b(self, model: SymbolicModel) -> sp.Matrix:
+        """Y_b in closed form: the independent columns of ``model.Y`` (for small robots: it expands everything)."""
+        Y = model.Y
+        return sp.Matrix.hstack(*[Y[:, c] for c in self.independent])
 
     def values(self, theta: np.ndarray) -> np.ndarray:
         """θ_b for a numeric θ."""
@@ -100,6 +104,4 @@ def base_parameters(
         for b, d in enumerate(dependent):
             P[a, d] = K_exact[a][b]
     theta_b = (P * sp.Matrix(theta)).applyfunc(sp.expand)
-    Y = model.Y
-    Y_b = sp.Matrix.hstack(*[Y[:, c] for c in independent])
-    return BaseParameters(tuple(independent), tuple(dependent), K_num, theta_b, P, Y_b, residual)
+    return BaseParameters(tuple(independent), tuple(dependent), K_num, theta_b, P, residual)

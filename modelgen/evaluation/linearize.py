@@ -57,7 +57,7 @@ def motors(model: SymbolicModel, num: NumericModel) -> list[dict[str, float]] | 
     values = {p.symbol: sp.Float(v) for p, v in zip(robot.parameters.values(), num.parameter_values(0.0))}
     return [
         {"joint": j.name, **{k: float(sp.sympify(getattr(j.actuator, k)).xreplace(values)) for k in MOTOR_KEYS}}
-        for j in robot.joints
+        for j in robot.coordinates
     ]
 
 
@@ -81,7 +81,7 @@ def operating_point(
     A, B = jacobians(num, q, qd, u)
     out = {
         "robot": model.robot.name,
-        "joints": [j.name for j in model.robot.joints],
+        "joints": [j.name for j in model.robot.coordinates],
         "q": q.tolist(),
         "qd": qd.tolist(),
         "tau": u.tolist(),

@@ -61,7 +61,7 @@ class NumericModel:
         self._f_phi = casadi_function(
             "phi", tape, [("q", q), ("theta", ts), ("geo", geo)], [("phi", model.phi_compact)]
         )
-        Y = model.lumped_Y if model.lumped_Y is not None else model.Y_std_compact
+        Y = model.lumped_Y if model.lumped_Y is not None else model.Y_recursive_compact
         self._f_Y = casadi_function("Y", tape, [("q", q), ("qd", qd), ("v", v), ("vd", vd), ("geo", geo)], [("Y", Y)])
         cq, cqd = ca.SX.sym("q", self.n), ca.SX.sym("qd", self.n)
         cth, cthd = ca.SX.sym("theta", len(ts)), ca.SX.sym("theta_rate", len(ts))

@@ -10,6 +10,7 @@ from .base_parameters import BaseParameters, base_parameters
 
 if TYPE_CHECKING:
     from ..derivation import SymbolicModel
+    from ..spec.robot import RobotSpec
     from .checks import CheckResult
 
 LATEX_MAX_DOF = 3
@@ -25,7 +26,7 @@ def summary_dict(
         "robot": robot.name,
         "source": robot.source,
         "dof": model.n,
-        "joints": [{"name": j.name, "type": j.type, "link": j.link_name} for j in robot.joints],
+        "joints": [_joint(robot, i) for i in range(len(robot.joints))],
         "regressor": robot.regressor,
         "theta": [str(t) for t in model.theta],
         "theta_nominal": model.theta_nominal(0.0),
@@ -41,6 +42,32 @@ def summary_dict(
     return out
 
 
+def _joint(robot: RobotSpec, i: int) -> dict[str, Any]:
+    """Name, type, link, parent joint (None: the base) and, for a mimic joint, what it follows."""
+    joint, parent = robot.joints[i], robot.parents[i]
+    out: dict[str, Any] = {
+        "name": joint.name,
+        "type": joint.type,
+        "link": joint.link_name,
+        "parent": robot.joints[parent].name if parent >= 0 else None,
+    }
+    if joint.mimic is not None:
+        out["mimic"] = {
+            "leader": robot.joints[joint.mimic.leader].name,
+            "multiplier": float(joint.mimic.multiplier),
+            "offset": float(joint.mimic.offset),
+        }
+    return out
+
+
+def _joint_text(joint: dict[str, Any]) -> str:
+    text = f"{joint['name']} ({joint['type']}"
+    mimic = joint.get("mimic")
+    if mimic is not None:
+        text += f", = {mimic['multiplier']:g}·{mimic['leader']} {mimic['offset']:+g}"
+    return text + ")"
+
+
 def summary_text(
     model: SymbolicModel, checks: list[CheckResult] | None = None, base: BaseParameters | None = None
 ) -> str:
@@ -48,7 +75,7 @@ def summary_text(
     d = summary_dict(model, checks, base)
     lines = [
         f"robot       {d['robot']}  ({d['source']})",
-        f"joints      {d['dof']}: " + ", ".join(f"{j['name']} ({j['type']})" for j in d["joints"]),
+        f"joints      {d['dof']}: " + ", ".join(_joint_text(j) for j in d["joints"]),
         f"regressor   {d['regressor']}: Y is {model.n} x {len(d['theta'])}, "
         f"{d['base_parameter_count']} base parameters",
         f"derivation  {d['timings_s']['total']:.3f} s, {d['intermediates']} intermediate symbols",

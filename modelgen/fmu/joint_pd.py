@@ -57,7 +57,7 @@ def joint_pd_component(models: RobotModels, num: NumericModel | None = None) -> 
         "independent-joint PD control on motor angles (Eq. 47)",
     )
     kp, kd = default_gains(models, num=num)
-    joint = [j.name for j in robot.joints]
+    joint = [j.name for j in robot.coordinates]
     b.parameters("Kp", kp.tolist(), "V/rad", lambda k: f"proportional gain K_p of joint {joint[k]} (Eq. 47)")
     b.parameters("Kd", kd.tolist(), "V.s/rad", lambda k: f"derivative gain K_d of joint {joint[k]} (Eq. 47)")
     for label, unit, text in (
@@ -66,11 +66,11 @@ def joint_pd_component(models: RobotModels, num: NumericModel | None = None) -> 
         ("thetad_m", "rad/s", "motor velocity"),
     ):
         for k in range(n):
-            b.input(f"{label}[{k + 1}]", unit, f"{text}, joint {robot.joints[k].name}")
+            b.input(f"{label}[{k + 1}]", unit, f"{text}, joint {robot.coordinates[k].name}")
     inputs = b.inputs
     for k in range(n):
-        b.output(f"V_a[{k + 1}]", "V", f"armature voltage, joint {robot.joints[k].name}", depends_on=inputs)
+        b.output(f"V_a[{k + 1}]", "V", f"armature voltage, joint {robot.coordinates[k].name}", depends_on=inputs)
     for k in range(n):
         deps = (f"theta_d[{k + 1}]", f"theta_m[{k + 1}]")
-        b.output(f"e[{k + 1}]", "rad", f"error theta_d - theta_m, joint {robot.joints[k].name}", depends_on=deps)
+        b.output(f"e[{k + 1}]", "rad", f"error theta_d - theta_m, joint {robot.coordinates[k].name}", depends_on=deps)
     return b.build({"n": n}, precision_generic=True)

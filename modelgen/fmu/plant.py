@@ -60,7 +60,7 @@ def _profile(index: int, name: str, profile: TimeProfile) -> dict[str, object]:
 
 
 def _joint_units(robot: RobotSpec, i: int) -> tuple[str, str, str, str]:
-    if robot.joints[i].type == "prismatic":
+    if robot.coordinates[i].type == "prismatic":
         return "m", "m/s", "m/s2", "N"
     return "rad", "rad/s", "rad/s2", "N.m"
 
@@ -96,7 +96,7 @@ def plant_component(models: RobotModels, voltage: bool = False) -> Component:
     b.member("p", "par", max(len(params), 1), "named parameters", starts=nominal)
     for i in range(n):
         qu, vu, _au, _tu = _joint_units(robot, i)
-        jn = robot.joints[i].name
+        jn = robot.coordinates[i].name
         b.parameter(f"q0[{i + 1}]", 0.0, qu, f"initial position of joint {jn}")
         b.parameter(f"qd0[{i + 1}]", 0.0, vu, f"initial velocity of joint {jn}")
     b.parameter("solver_step", DEFAULT_SOLVER_STEP, "s", "largest RK4 step inside a communication step")
@@ -106,9 +106,9 @@ def plant_component(models: RobotModels, voltage: bool = False) -> Component:
     b.parameter("h3_time_constant", 0.05, "s", "time constant of the actuator lag H3")
     for i in range(n):
         if voltage:
-            b.input(f"V_a[{i + 1}]", "V", f"armature voltage of the motor of joint {robot.joints[i].name}")
+            b.input(f"V_a[{i + 1}]", "V", f"armature voltage of the motor of joint {robot.coordinates[i].name}")
         else:
-            text = f"commanded joint torque/force u of joint {robot.joints[i].name}"
+            text = f"commanded joint torque/force u of joint {robot.coordinates[i].name}"
             b.input(f"tau[{i + 1}]", _joint_units(robot, i)[3], text)
     for label, unit_index, text in (
         ("q", 0, "position"),
@@ -118,7 +118,7 @@ def plant_component(models: RobotModels, voltage: bool = False) -> Component:
     ):
         for i in range(n):
             unit = _joint_units(robot, i)[unit_index]
-            b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {robot.joints[i].name}")
+            b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {robot.coordinates[i].name}")
     motors = []
     if voltage:
         for label, unit, text in (
@@ -127,8 +127,8 @@ def plant_component(models: RobotModels, voltage: bool = False) -> Component:
             ("i_a", "A", "armature current (V_a - K_b thetad_m)/R"),
         ):
             for i in range(n):
-                b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {robot.joints[i].name}")
-        for joint in robot_p.joints:
+                b.output(f"{label}[{i + 1}]", unit, f"{text} of joint {robot.coordinates[i].name}")
+        for joint in robot_p.coordinates:
             a = joint.actuator
             motors.append({key: c_expr(sp.sympify(getattr(a, key)), names) for key in ("Km", "Kb", "R", "r")})
     b.member("x", "x", 4 * n, "state: q, qd, lag state x3, H1 state x1")

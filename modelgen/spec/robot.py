@@ -1,9 +1,11 @@
 """The validated robot description every loader produces.
 
-A serial chain of joints from the base to the tip.  Joint i moves link i
-relative to link i-1 (link 0 is the base)::
+A kinematic tree of joints, parents before children (depth-first order).
+Joint i moves link i relative to its parent link p(i) — link i-1 in a serial
+chain, any earlier link in a tree (grippers with fingers, a torso with two
+arms); the base is link 0::
 
-    T_{i-1,i}(q_i) = pre_i · Motion(axis_i, q_i) · post_i
+    T_{p(i),i}(q_i) = pre_i · Motion(axis_i, q_i) · post_i
 
 ``Motion`` is a rotation by q_i about ``axis_i`` (revolute) or a translation
 by q_i along it (prismatic); ``axis_i`` is a unit vector in the frame reached
@@ -107,6 +109,18 @@ class Actuator:
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """A joint that follows another: q_j = multiplier · q_leader + offset (URDF ``<mimic>``).
+
+    ``leader`` is the index in :attr:`RobotSpec.joints` of a joint that is not a mimic itself.
+    """
+
+    leader: int
+    multiplier: sp.Expr
+    offset: sp.Expr
+
+
+@dataclass(frozen=True)
 class Joint:
     """One joint and the link it moves (see the module docstring)."""
 
@@ -119,11 +133,15 @@ class Joint:
     inertial: Inertial
     actuator: Actuator | None = None
     limits: dict[str, float] = field(default_factory=dict)
+    #: index of the joint that moves the parent link (-1: the base); None: the previous joint (a serial chain)
+    parent: int | None = None
+    #: set when the joint follows another one instead of being a coordinate of its own
+    mimic: Mimic | None = None
 
 
 @dataclass(frozen=True)
 class RobotSpec:
-    """A validated serial robot."""
+    """A validated robot: a serial chain or a kinematic tree (see the module docstring)."""
 
     name: str
     joints: tuple[Joint, ...]
@@ -140,8 +158,48 @@ class RobotSpec:
 
     @property
     def dof(self) -> int:
-        """Number of joints n."""
-        return len(self.joints)
+        """Number n of generalized coordinates: the joints that are not mimic joints."""
+        return len(self.coordinates)
+
+    @property
+    def coordinates(self) -> tuple[Joint, ...]:
+        """The joints whose positions are the coordinates q_1 … q_n (every joint but the mimic joints)."""
+        return tuple(j for j in self.joints if j.mimic is None)
+
+    def coordinate_map(self) -> tuple[tuple[int, sp.Expr, sp.Expr], ...]:
+        """For every joint (mimic joints included): (k, m, b) with its position m·q_k + b, k a coordinate index.
+
+        The reduction of the dynamics to the independent coordinates is the matrix G with G[j, k] = m.
+        """
+        index: dict[int, int] = {}
+        for j, joint in enumerate(self.joints):
+            if joint.mimic is None:
+                index[j] = len(index)
+        return tuple(
+            (index[j], sp.Integer(1), sp.Integer(0))
+            if joint.mimic is None
+            else (index[joint.mimic.leader], joint.mimic.multiplier, joint.mimic.offset)
+            for j, joint in enumerate(self.joints)
+        )
+
+    @property
+    def parents(self) -> tuple[int, ...]:
+        """p(i) for every joint: the index of the joint that moves its parent link, -1 for the base."""
+        return tuple(i - 1 if j.parent is None else j.parent for i, j in enumerate(self.joints))
+
+    @property
+    def is_tree(self) -> bool:
+        """True if some link has more than one moving child (not a serial chain)."""
+        return any(p != i - 1 for i, p in enumerate(self.parents))
+
+    def ancestors(self, i: int) -> tuple[int, ...]:
+        """Joints from the base to joint i, i included (the joints that move link i)."""
+        chain: list[int] = []
+        parents = self.parents
+        while i >= 0:
+            chain.append(i)
+            i = parents[i]
+        return tuple(reversed(chain))
 
     def nominal_values(self, t: float = 0.0) -> dict[sp.Symbol, float]:
         """Map parameter symbol → value at time t."""
@@ -154,5 +212,5 @@ class RobotSpec:
 
     @property
     def has_actuators(self) -> bool:
-        """True if every joint has a DC-motor actuator."""
-        return bool(self.joints) and all(j.actuator is not None for j in self.joints)
+        """True if every joint (every coordinate) has a DC-motor actuator."""
+        return bool(self.coordinates) and all(j.actuator is not None for j in self.coordinates)

@@ -1,13 +1,14 @@
-"""Import a URDF as a serial chain :class:`~modelgen.spec.RobotSpec`.
+"""Import a URDF as a :class:`~modelgen.spec.RobotSpec`: a serial chain or a kinematic tree.
 
 The file is not trusted: its size is capped, ``<!DOCTYPE``/``<!ENTITY`` are refused before parsing,
 and every number is parsed strictly as a finite decimal and made an exact SymPy number.
 
-The URDF may be a tree.  Its moving joints, less those locked (``lock``, or every moving joint off the path
-to ``tip``), must lie on one path from the root: they become :class:`~modelgen.spec.Joint` s (``pre`` = the
-rigid joints before them · origin).  Every other link hangs rigidly on the nearest moving link before it,
+Its moving joints, less those locked (``lock``, or every moving joint off the path to ``tip``), become
+:class:`~modelgen.spec.Joint` s in the URDF's depth-first order; each one's parent is the nearest moving
+joint above it (``pre`` = the rigid joints between the two · origin), so several moving branches (fingers,
+two arms on a torso) make a tree.  Every other link hangs rigidly on the nearest moving link above it,
 through fixed joints and locked joints (at their locked value), and its mass is merged into that link; links
-before the first moving joint are the fixed base.  A mimic joint q_j = m q_i + b whose leader i is locked is
+before the first moving joints are the fixed base.  A mimic joint q_j = m q_i + b whose leader i is locked is
 locked at m q_i + b.  Names that are not C identifiers are mapped to identifiers (``RobotSpec.renamed``).
 The mapping, the rounding of quarter turns and the inertial origins are in docs/urdf.md.
 """
@@ -27,7 +28,7 @@ import sympy as sp
 from ..errors import RobotSpecError
 from . import transforms as tf
 from .expressions import is_identifier, to_sympy_number
-from .robot import Inertial, Joint, RobotSpec
+from .robot import Inertial, Joint, Mimic, RobotSpec
 from .validation import validate_robot
 from .yaml_robot import MAX_FILE_BYTES, MAX_JOINTS, read_limited
 
@@ -114,7 +115,6 @@ class _Link:
         self.element = element
         self.parent: ET.Element | None = None
         self.children: list[ET.Element] = []
-        self.depth = 0
 
 
 class _Importer:
@@ -173,8 +173,8 @@ class _Importer:
         self.renamed: dict[str, str] = {}
         links = self.links(root)
         joints = self.joints(root, links)
-        chain, locked = self.select(links, joints, lock, tip)
-        spec_joints = self.check_names(name, self.convert(chain, links, locked))
+        moving, locked = self.select(links, joints, lock, tip)
+        spec_joints = self.check_names(name, self.convert(moving, links, locked))
         robot = RobotSpec(
             name=self.renamed.get(f"robot:{name}", name),  # type: ignore[arg-type]
             joints=spec_joints,
@@ -216,12 +216,12 @@ class _Importer:
         )
 
     def check_inertia(self, robot: RobotSpec) -> None:
-        """Every moving joint must move some mass or inertia, else D is singular."""
-        carried = sp.Integer(0)
-        for joint in reversed(robot.joints):
-            inertial = joint.inertial
-            carried += abs(inertial.mass) + sum(abs(x) for x in inertial.inertia)
-            if carried == 0:
+        """Every moving joint must move some mass or inertia (on its link or a link after it), else D is singular."""
+        carried = [abs(j.inertial.mass) + sum(abs(x) for x in j.inertial.inertia) for j in robot.joints]
+        parents = robot.parents
+        for i in reversed(range(robot.dof)):  # children come after their parents
+            joint = robot.joints[i]
+            if carried[i] == 0:
                 original = next((k for k, v in self.renamed.items() if v == joint.link_name), joint.link_name)
                 self.fail(
                     f"link[{original.split(':')[-1]}].inertial",
@@ -229,6 +229,8 @@ class _Importer:
                     "D(q) would be singular)",
                     "none",
                 )
+            if parents[i] >= 0:
+                carried[parents[i]] += carried[i]
 
     def links(self, root: ET.Element) -> dict[str, _Link]:
         links: dict[str, _Link] = {}
@@ -303,25 +305,23 @@ class _Importer:
     def select(
         self, links: dict[str, _Link], joints: dict[str, ET.Element], lock: dict[str, float], tip: str | None
     ) -> tuple[list[ET.Element], dict[str, float]]:
-        """The joints from the root link to the end of the chain, and the value of every locked moving joint.
+        """The moving joints (depth-first order) and the value of every locked moving joint.
 
-        Without ``tip`` the moving joints that are not locked must lie on one path from the root; with ``tip`` the
-        path is the one to that link, and every moving joint off it is locked (at its ``lock`` value, else 0)."""
+        Without ``tip`` every moving joint that is not locked moves (a chain or a tree); with ``tip`` only those on
+        the path from the root to that link, every moving joint off it being locked (at its ``lock`` value, else 0).
+        """
         roots = [link.name for link in links.values() if link.parent is None]
         if not roots:
             self.fail("robot", "exactly one root link", "none (the joints form a cycle)")
         if len(roots) > 1:
             self.fail("robot", "exactly one root link (all links connected)", "roots " + ", ".join(roots))
         # depth-first order from the root (children in file order); a cycle leaves joints unvisited
-        order: list[ET.Element] = []
-        stack = [links[roots[0]]]
+        order: list[ET.Element] = []  # pre-order: a joint, then the whole subtree of its child, then its siblings
+        stack = list(reversed(links[roots[0]].children))
         while stack:
-            link = stack.pop()
-            for joint in reversed(link.children):
-                child = links[str(joint.find("child").get("link"))]  # type: ignore[union-attr]
-                child.depth = link.depth + 1
-                stack.append(child)
-            order.extend(link.children)
+            joint = stack.pop()
+            order.append(joint)
+            stack.extend(reversed(links[str(joint.find("child").get("link"))].children))  # type: ignore[union-attr]
         if len(order) != len(joints):
             rest = sorted(set(joints) - {str(j.get("name")) for j in order})
             self.fail("robot", "a tree without cycles", "joints in a cycle: " + ", ".join(rest))
@@ -342,62 +342,25 @@ class _Importer:
         if tip is not None:
             if tip not in links:
                 self.fail("--tip", "the name of a link of the URDF", repr(tip))
-            chain = path_to(tip)
-            on_path = {str(j.get("name")) for j in chain}
-            moving = [j for j in chain if j.get("type") in _MOVING and str(j.get("name")) not in lock]
+            on_path = {str(j.get("name")) for j in path_to(tip)}
         else:
-            moving = [j for j in order if j.get("type") in _MOVING and str(j.get("name")) not in lock]
-            moving.sort(key=lambda j: links[str(j.find("child").get("link"))].depth)  # type: ignore[union-attr]
-            chain = path_to(str(moving[-1].find("child").get("link"))) if moving else []  # type: ignore[union-attr]
-            on_path = {str(j.get("name")) for j in chain}
-            for joint in moving:
-                if str(joint.get("name")) not in on_path:
-                    other = moving[-1]
-                    branch = self.branch_point(links, joint, other)
-                    self.fail(
-                        f"link[{branch}]",
-                        "one moving branch (a serial chain): select an arm with --tip LINK or freeze joints with "
-                        "--lock JOINT=VALUE",
-                        f"moving joints {joint.get('name')} and {other.get('name')} in different branches",
-                    )
+            on_path = {str(j.get("name")) for j in order}
         locked: dict[str, float] = {}
         for joint in order:
             name = str(joint.get("name"))
             if joint.get("type") not in _MOVING or (name in on_path and name not in lock):
                 continue
             locked[name] = float(lock.get(name, 0.0))
-        # a mimic joint follows its leader: locked with it at m q + b, and never moving while its leader is locked
+        # a mimic joint follows its leader: locked with it at m q + b (it moves with it otherwise, see convert)
         for joint in order:
             name, mimic = str(joint.get("name")), self.mimic(joint)
             if mimic is None or joint.get("type") not in _MOVING:  # a mimic on a fixed joint has no effect
                 continue
             leader, m, b = mimic
-            if leader in locked:
-                if name not in lock:
-                    locked[name] = m * locked[leader] + b
-            elif name not in lock:
-                self.fail(
-                    f"joint[{name}].mimic",
-                    f"its leader {leader} locked (--lock {leader}=VALUE) or the joint off the chain (--tip); "
-                    "coupled moving joints are not supported",
-                    "a mimic joint on the chain",
-                )
-        return chain, locked
-
-    def branch_point(self, links: dict[str, _Link], a: ET.Element, b: ET.Element) -> str:
-        """The last link that the paths from the root to joints ``a`` and ``b`` share."""
-
-        def ancestors(joint: ET.Element) -> list[str]:
-            names = []
-            link = links[str(joint.find("parent").get("link"))]  # type: ignore[union-attr]
-            while True:
-                names.append(link.name)
-                if link.parent is None:
-                    return names
-                link = links[str(link.parent.find("parent").get("link"))]  # type: ignore[union-attr]
-
-        of_b = set(ancestors(b))
-        return next(name for name in ancestors(a) if name in of_b)
+            if leader in locked and name not in lock:
+                locked[name] = m * locked[leader] + b
+        moving = [j for j in order if j.get("type") in _MOVING and str(j.get("name")) not in locked]
+        return moving, locked
 
     # -- conversion --------------------------------------------------------------
     def rigid(self, element: ET.Element, locked: dict[str, float]) -> sp.Matrix:
@@ -414,60 +377,79 @@ class _Importer:
         return T * tf.joint_motion(self.axis(element, field), prismatic, q)
 
     def hanging(
-        self, link: _Link, T: sp.Matrix, links: dict[str, _Link], locked: dict[str, float], skip: ET.Element | None
+        self, link: _Link, T: sp.Matrix, links: dict[str, _Link], locked: dict[str, float], moving: set[str]
     ) -> list[tuple[sp.Expr, sp.Matrix, sp.Matrix]]:
-        """The bodies of ``link`` and of everything rigidly hung on it (all its subtree but ``skip``'s), each in
-        the frame that ``T`` maps ``link``'s frame to."""
+        """The bodies of ``link`` and of everything rigidly hung on it (its subtree up to the ``moving`` joints),
+        each in the frame that ``T`` maps ``link``'s frame to."""
         bodies = []
         body = self.inertial(link)
         if body is not None:
             bodies.append(_transform_body(body, T) if T != sp.eye(4) else body)
         for joint in link.children:
-            if joint is skip:
+            if str(joint.get("name")) in moving:
                 continue
             child = links[str(joint.find("child").get("link"))]  # type: ignore[union-attr]
-            bodies += self.hanging(child, T * self.rigid(joint, locked), links, locked, None)
+            bodies += self.hanging(child, T * self.rigid(joint, locked), links, locked, moving)
         return bodies
 
-    def convert(self, chain: list[ET.Element], links: dict[str, _Link], locked: dict[str, float]) -> tuple[Joint, ...]:
-        moving = [j for j in chain if j.get("type") in _MOVING and str(j.get("name")) not in locked]
+    def convert(self, moving: list[ET.Element], links: dict[str, _Link], locked: dict[str, float]) -> tuple[Joint, ...]:
+        """One :class:`Joint` per moving joint: its parent is the nearest moving joint above it, its ``pre`` the
+        rigid joints between the two · its origin, its body the merged bodies of its rigid subtree."""
         if not moving:
             self.fail("robot", "at least one revolute, continuous or prismatic joint that is not locked", "none")
         if len(moving) > MAX_JOINTS:
             self.fail("robot", f"at most {MAX_JOINTS} moving joints", f"{len(moving)}")
+        index = {str(j.get("name")): i for i, j in enumerate(moving)}
         result: list[Joint] = []
-        # Transform from the current moving link frame (the world before the
-        # first moving joint) to the frame of the URDF link being visited.
-        acc = sp.eye(4)
-        pending: dict | None = None
-        bodies: list[tuple[sp.Expr, sp.Matrix, sp.Matrix]] = []
-        for k, element in enumerate(chain):
+        for element in moving:
             name = str(element.get("name"))
             field = f"joint[{name}]"
+            follows = self.follows(element, moving)
+            # up from the parent link through fixed and locked joints to the link of a moving joint (or the root)
+            up = sp.eye(4)
+            link = links[str(element.find("parent").get("link"))]  # type: ignore[union-attr]
+            while link.parent is not None and str(link.parent.get("name")) not in index:
+                up = self.rigid(link.parent, locked) * up
+                link = links[str(link.parent.find("parent").get("link"))]  # type: ignore[union-attr]
+            parent = index[str(link.parent.get("name"))] if link.parent is not None else -1
             child = links[str(element.find("child").get("link"))]  # type: ignore[union-attr]
-            after = chain[k + 1] if k + 1 < len(chain) else None
-            if element.get("type") == "fixed" or name in locked:
-                acc = acc * self.rigid(element, locked)
-                if pending is not None:
-                    bodies += self.hanging(child, acc, links, locked, after)
-                continue
-            if pending is not None:
-                result.append(_finish(pending, bodies))
             jtype = str(element.get("type"))
-            pending = {
-                "name": name,
-                "type": _MOVING[jtype],
-                "pre": acc * self.origin(element, field),
-                "axis": self.axis(element, field),
-                "link_name": child.name,
-                "limits": self.limits(element, field, jtype),
-            }
-            acc = sp.eye(4)
-            bodies = self.hanging(child, acc, links, locked, after)
-        assert pending is not None
-        # what hangs after the chain's last joint (a tip frame, a tool) belongs to the last moving link already
-        result.append(_finish(pending, bodies))
+            result.append(
+                Joint(
+                    name=name,
+                    type=_MOVING[jtype],
+                    pre=(up * self.origin(element, field)).applyfunc(sp.expand),
+                    axis=self.axis(element, field),
+                    post=sp.eye(4),
+                    link_name=child.name,
+                    inertial=merge_bodies(self.hanging(child, sp.eye(4), links, locked, set(index))),
+                    limits=self.limits(element, field, jtype),
+                    parent=None if parent == len(result) - 1 else parent,
+                    mimic=None if follows is None else Mimic(index[follows[0]], *map(to_sympy_number, follows[1:])),
+                )
+            )
         return tuple(result)
+
+    def follows(self, element: ET.Element, moving: list[ET.Element]) -> tuple[str, float, float] | None:
+        """(leader, m, b) with q = m q_leader + b for a mimic joint whose leader moves, through chains of mimics."""
+        mimic = self.mimic(element)
+        if mimic is None:
+            return None
+        names = {str(j.get("name")): j for j in moving}
+        leader, m, b = mimic
+        seen = {str(element.get("name"))}
+        while leader in names and (up := self.mimic(names[leader])) is not None:
+            if leader in seen:
+                self.fail(f"joint[{element.get('name')}].mimic", "a leader that is no mimic of itself", "a cycle")
+            seen.add(leader)
+            leader, m, b = up[0], m * up[1], m * up[2] + b
+        if leader not in names:  # the leader is locked: select() locked this joint too, unless told otherwise
+            self.fail(
+                f"joint[{element.get('name')}].mimic",
+                f"its leader {leader} moving, or this joint locked with it (--lock {element.get('name')}=VALUE)",
+                f"{leader} locked",
+            )
+        return leader, m, b
 
     def axis(self, element: ET.Element, field: str) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
         sub = element.find("axis")
@@ -591,17 +573,4 @@ def merge_bodies(bodies: Sequence[tuple[sp.Expr, sp.Matrix, sp.Matrix]]) -> Iner
         mass,
         (com[0], com[1], com[2]),
         (tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]),
-    )
-
-
-def _finish(pending: dict, bodies: list[tuple[sp.Expr, sp.Matrix, sp.Matrix]]) -> Joint:
-    return Joint(
-        name=pending["name"],
-        type=pending["type"],
-        pre=pending["pre"].applyfunc(sp.expand),
-        axis=pending["axis"],
-        post=sp.eye(4),
-        link_name=pending["link_name"],
-        inertial=merge_bodies(bodies),
-        limits=pending["limits"],
     )

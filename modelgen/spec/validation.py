@@ -97,6 +97,14 @@ def validate_robot(robot: RobotSpec, allow_massless: bool = False) -> None:
             raise RobotSpecError(src, f"gravity[{k}]", "a finite number")
     for i, joint in enumerate(robot.joints):
         field = f"joints[{i}]"
+        if joint.parent is not None and not -1 <= joint.parent < i:
+            raise RobotSpecError(src, f"{field}.parent", f"an earlier joint (-1 to {i - 1})", str(joint.parent))
+        if joint.mimic is not None:
+            leader = joint.mimic.leader
+            if not 0 <= leader < len(robot.joints) or leader == i or robot.joints[leader].mimic is not None:
+                raise RobotSpecError(src, f"{field}.mimic", "the index of another joint that is no mimic", str(leader))
+            if joint.actuator is not None:
+                raise RobotSpecError(src, f"{field}.actuator", "none on a mimic joint (it is not a coordinate)")
         geometry = set().union(
             joint.pre.free_symbols, joint.post.free_symbols, *(sp.sympify(a).free_symbols for a in joint.axis)
         )
@@ -117,6 +125,9 @@ def validate_robot(robot: RobotSpec, allow_massless: bool = False) -> None:
             _check_actuator(robot, i, nominal)
 
 
+INERTIA_NOISE = 1e-15  # kg m²: principal moments this far below zero count as zero
+
+
 def _check_inertial(robot: RobotSpec, i: int, case: dict[sp.Symbol, float], allow_massless: bool) -> None:
     src = robot.source
     field = f"joints[{i}].link"
@@ -132,8 +143,8 @@ def _check_inertial(robot: RobotSpec, i: int, case: dict[sp.Symbol, float], allo
     if not np.isfinite(tensor).all():
         raise RobotSpecError(src, f"{field}.inertia", "finite numbers")
     principal = np.linalg.eigvalsh(tensor)
-    scale = max(float(np.abs(principal).max()), 1e-300)
-    tol = 1e-9 * scale
+    # relative, with a floor of 1e-15 kg m² for the rounding noise of exported files (iCub's ±5e-20 on a point mass)
+    tol = max(1e-9 * float(np.abs(principal).max()), INERTIA_NOISE)
     if principal.min() < -tol:
         raise RobotSpecError(
             src,

@@ -27,7 +27,7 @@ from .robot import JOINT_TYPES, REGRESSOR_KINDS, Actuator, Inertial, Joint, Para
 from .validation import validate_robot
 
 MAX_FILE_BYTES = 1_000_000
-MAX_JOINTS = 32
+MAX_JOINTS = 64
 RESERVED = re.compile(r"^(t|pi|sin|cos|sqrt|(q|qd|qdd|v|vd|u|tau)\d+|(m|mx|my|mz|Ixx|Ixy|Iyy|Ixz|Iyz|Izz)_\d+)$")
 
 _TOP_KEYS = {"name", "description", "gravity", "regressor", "theta", "parameters", "joints", "base"}
