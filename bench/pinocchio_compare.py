@@ -352,8 +352,10 @@ def _modelgen() -> list[str]:
     return [sys.executable, "-m", "modelgen"]
 
 
-def run_ours(robot_path: Path, cflags: str) -> dict[str, float]:
+def run_ours(robot_path: Path, cflags: str, tip: str | None = None) -> dict[str, float]:
     cmd = [*_modelgen(), "bench", str(robot_path.resolve()), "--json", f"--cflags={cflags}"]
+    if tip is not None:
+        cmd += ["--tip", tip]
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=ROOT)
     if proc.returncode != 0:
         raise SetupError(f"{shlex.join(cmd)} failed: {proc.stderr.strip()}")
@@ -401,6 +403,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-cache", action="store_true", help="compile in a temporary folder, keep nothing")
     parser.add_argument("--rebuild", action="store_true", help="recompile the cached harness")
     parser.add_argument("--show-compile", action="store_true", help="print the harness's compile command")
+    parser.add_argument("--tip", metavar="LINK", help="URDF robots: the chain from the root to LINK (e.g. an arm)")
     args = parser.parse_args(argv)
     try:
         import pinocchio
@@ -415,9 +418,9 @@ def main(argv: list[str] | None = None) -> int:
             if args.show_compile:
                 print("compile: " + shlex.join(cmd), file=sys.stderr)
             for i, path in enumerate(paths):
-                robot = modelgen.load_robot(path)
+                robot = modelgen.load_robot(path, tip=args.tip)
                 pin_ns = run_pinocchio(robot, exe, workdir)
-                ours_ns = run_ours(path, args.cflags)
+                ours_ns = run_ours(path, args.cflags, args.tip)
                 if args.json:
                     print(
                         json.dumps(

@@ -20,6 +20,7 @@ from .export.vectors import ExportFailure
 from .fmu.build import BuildError
 from .generate import generate, generate_teleop
 from .package import __version__, copy_examples, list_examples
+from .progress import progress_bar
 from .spec import load_robot
 
 
@@ -242,7 +243,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         robot = load_robot(args.robot, gravity=gravity, lock=lock, tip=args.tip)
         if args.command == "linearize":
             return _linearize(args, robot)
-        model = derive(robot)
+        with progress_bar(f"deriving {robot.name}") as tick:
+            model = derive(robot, progress=tick)
         if args.command == "bench":
             from .bench import bench_model
 

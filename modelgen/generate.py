@@ -37,6 +37,7 @@ from .fmu.teleop import teleop_components
 from .fmu.trajectory import KINDS, trajectory_component
 from .output import GENERATOR, MANIFEST, check_output_folder, replace_folder, staging_folder
 from .package import __version__
+from .progress import progress_bar
 from .spec.force_table import parse_force_table, read_table_bytes
 from .spec.load import load_robot
 
@@ -108,13 +109,15 @@ def generate(
     versions = [2, 3] if fmi == "both" else [int(fmi)]
     steps = 2 + len(versions)
     say(f"[1/{steps}] deriving {robot.name} ({robot.dof} joints)")
-    model = derive(robot)
+    with progress_bar(f"deriving {robot.name}", enabled=progress is not None) as tick:
+        model = derive(robot, progress=tick)
     num = numeric(model)  # the checks' and the motor PD's default gains
     failed = [c for c in run_checks(model, samples=10, num=num) if not c.passed]
     if failed:
         raise ModelCheckError(f"{robot_path}: check '{failed[0].name}' failed; nothing generated")
     say(f"[2/{steps}] emitting C model functions and components")
-    models = RobotModels.derive(robot, model)
+    with progress_bar(f"deriving {robot.name}, parametrized", enabled=progress is not None) as tick:
+        models = RobotModels.derive(robot, model, progress=tick)
     components = [plant_component(models)]
     if robot.has_actuators:  # driven by armature voltages, and the motor-angle PD of Eq. (47)
         components += [plant_component(models, voltage=True), joint_pd_component(models, num)]

@@ -16,7 +16,7 @@ from conftest import ROOT
 PACKAGES = ("modelgen", "cosim")
 # modelgen's stages, each importing only the ones before it (ground: errors, package)
 MODELGEN_LAYERS = (
-    ("modelgen.errors", "modelgen.package", "modelgen.output"),
+    ("modelgen.errors", "modelgen.package", "modelgen.output", "modelgen.progress"),
     ("modelgen.spec",),
     ("modelgen.derivation",),
     ("modelgen.evaluation",),

@@ -257,3 +257,30 @@ def test_export_takes_lock_and_tip(tmp_path) -> None:
     readme = (out / "README.md").read_text()
     assert "`q[0]`" in readme and "`q[1]`" not in readme
     assert json.loads((out / "manifest.json").read_text())["export"]["library"] == "robot_2dof_planar_pd"
+
+
+def test_plant_fmu_of_a_tree_with_a_mimic_joint(tmp_path) -> None:
+    """Panda with its fingers (8 coordinates, finger 2 a mimic): the plant FMU's q̈ at rest under gravity is
+    Pinocchio's D⁻¹(−g) at the same q, and the FMU passes fmpy's validation."""
+    import fmpy
+    from fmpy.validation import validate_fmu
+
+    from modelgen.fmu.build import build_fmu
+    from modelgen.fmu.plant import plant_component
+    from modelgen.fmu.robot_models import RobotModels
+
+    path = _robots_dir() / "panda_description/urdf/panda.urdf"
+    robot = modelgen.load_robot(path)
+    fmu = build_fmu(plant_component(RobotModels.derive(robot)), 2, tmp_path / "panda_plant.fmu")
+    assert validate_fmu(str(fmu)) == []
+    q0 = [0.1, -0.3, 0.2, -1.5, 0.3, 1.2, 0.4, 0.02]
+    start = {f"q0[{i + 1}]": v for i, v in enumerate(q0)}
+    out = [f"qdd[{i + 1}]" for i in range(8)]
+    result = fmpy.simulate_fmu(str(fmu), stop_time=0.002, step_size=0.001, start_values=start, output=out)
+    qdd = np.array([result[name][0] for name in out])
+    model = pin.buildModelFromUrdf(str(path), mimic=True)
+    data = model.createData()
+    q = _q(model, dict(zip([j.name for j in robot.coordinates], q0)))
+    D = pin.crba(model, data, q)
+    D = np.triu(D) + np.triu(D, 1).T
+    _rel(qdd, np.linalg.solve(D, -pin.computeGeneralizedGravity(model, data, q)), 1e-10, "panda plant FMU: qdd(0)")

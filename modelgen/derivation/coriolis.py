@@ -25,7 +25,7 @@ Christoffel symbols of :mod:`.christoffel` and against Pinocchio.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import sympy as sp
 
@@ -35,15 +35,21 @@ from .tape import Tape
 
 
 def coriolis_matrix(
-    links: Sequence[LinkKinematics], tape: Tape, qd: Sequence[sp.Symbol], theta: Sequence[sp.Symbol]
+    links: Sequence[LinkKinematics],
+    tape: Tape,
+    qd: Sequence[sp.Expr],
+    theta: Sequence[sp.Symbol],
+    progress: Callable[[int], None] | None = None,
 ) -> sp.Matrix:
-    """C(q, q̇) of the module docstring, entries as tape leaves (linear in θ and q̇)."""
+    """C(q, q̇) of the module docstring, entries as tape leaves (linear in θ and q̇); ``progress(i)`` per link."""
     n = len(links)
     leaf = tape.leaf
     zero = sp.Integer(0)
     half = sp.Rational(1, 2)
     terms: dict[tuple[int, int], list[sp.Expr]] = {}
     for i, link in enumerate(links):
+        if progress is not None:
+            progress(i)
         chain = link.ancestors
         th = theta[10 * i : 10 * i + 10]
         cols = {k: list(link.jacobian_v[k]) + list(link.jacobian_w[k]) for k in chain}

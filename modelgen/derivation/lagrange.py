@@ -10,6 +10,7 @@ exactly (Eq. 8, v ≠ q̇).  The ∂D_l/∂q_k come from the product rule on rec
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -18,12 +19,12 @@ import sympy as sp
 from ..spec.robot import RobotSpec
 from .christoffel import ChristoffelForms, christoffel_forms
 from .coriolis import coriolis_matrix
+from .crba import inertia_matrix
 from .kinematics import LinkKinematics, record_kinematics
 from .lumped import lump
 from .reduction import CoordinateMap
 from .rnea import rnea, slotine_li_regressor
-from .spatial import STANDARD_NAMES, pair_coefficients, standard_parameters
-from .spatial import cross as cross3
+from .spatial import STANDARD_NAMES, standard_parameters
 from .tape import Tape
 
 
@@ -185,6 +186,13 @@ class SymbolicModel:
         return sp.Matrix(tau if G.identity else [self.tape.leaf(x) for x in G.vector(tau)])
 
     @cached_property
+    def inverse_dynamics_compact(self) -> sp.Matrix:
+        """τ = D(q) q̈ + C(q, q̇) q̇ + φ(q) by recursive Newton–Euler in O(n), with q̈ in the symbols ``vd``."""
+        G = self._coordinates
+        tau = rnea(self.links, self.tape, G.expand(self.qd), G.expand(self.vd), self.theta_std)
+        return sp.Matrix(tau if G.identity else [self.tape.leaf(x) for x in G.vector(tau)])
+
+    @cached_property
     def Y_recursive_compact(self) -> sp.Matrix:
         """The standard-parameter Y by the polarised Newton–Euler recursion (:mod:`modelgen.rnea`).
 
@@ -202,12 +210,13 @@ class SymbolicModel:
         return self.coordinates if self.coordinates is not None else CoordinateMap.of(self.robot)
 
 
-def derive(robot: RobotSpec) -> SymbolicModel:
+def derive(robot: RobotSpec, progress: Callable[[int, int], None] | None = None) -> SymbolicModel:
     """Derive the symbolic model of ``robot`` (see the module docstring).
 
-    The property checks (:func:`modelgen.evaluation.checks.run_checks`) are a
-    separate step: :func:`modelgen.derive` runs them unless told not to.
+    ``progress(done, total)`` is called as the links are processed (:func:`modelgen.progress.progress_bar`).
+    The property checks (:func:`modelgen.evaluation.checks.run_checks`) are a separate step.
     """
+    tick = progress or (lambda _done, _total: None)
     t0 = time.perf_counter()
     n = robot.dof
     q = tuple(sp.Symbol(f"q{i + 1}", real=True) for i in range(n))
@@ -221,29 +230,26 @@ def derive(robot: RobotSpec) -> SymbolicModel:
 
     theta_std: list[sp.Symbol] = []
     theta_values: list[sp.Expr] = []
-    D_terms: dict[tuple[int, int], list[sp.Expr]] = {}
-    phi_terms: list[list[sp.Expr]] = [[] for _ in links]
+    phi_terms: list[list[sp.Expr]] = [[] for _ in range(n)]
+    steps = 2 * len(links) + 1  # kinematics, φ per link, then C per link
+    tick(1, steps)
     for i, (joint, link) in enumerate(zip(robot.joints, links)):
+        tick(2 + i, steps)
         th = [sp.Symbol(f"{name}_{i + 1}", real=True) for name in STANDARD_NAMES]
         theta_std += th
         theta_values += standard_parameters(joint.inertial)
-        V, W = link.jacobian_v, link.jacobian_w
-        for a, j in enumerate(link.ancestors):
-            # D_jk = Σ_i J_ijᵀ M_i J_ik (Eq. 2), ten coefficients per pair of joints moving link i
-            for k in link.ancestors[a:]:
-                coeffs = pair_coefficients(V[j], W[j], V[k], W[k])
-                D_terms.setdefault((j, k), []).extend(t * tape.leaf(c) for t, c in zip(th, coeffs) if c != 0)
-            # φ_j = ∂P/∂q_j = −J_ijᵀ (m g_i, (m c) × g_i) summed over the links (Eq. 3): the gravity wrench
-            g = link.gravity
-            coeffs = [-(V[j][0] * g[0] + V[j][1] * g[1] + V[j][2] * g[2]), *(-x for x in cross3(g, W[j]))]
-            phi_terms[j].extend(t * tape.leaf(c) for t, c in zip(th[:4], coeffs) if c != 0)
+        # φ = ∂P/∂q with P = −Σ_i (m_i h_i + g_i·(m c)_i) (Eq. 3): the tape's partials of the heights and of
+        # the gravity vectors in the link frames, over the coordinates (mimic joints included)
+        for t, x in zip(th[:4], [link.height, *link.gravity]):
+            for k, d in enumerate(tape.grad(x)):
+                if d != 0:
+                    phi_terms[k].append(-t * d)
     t2 = time.perf_counter()
-    D_sums = {jk: sp.Add(*terms) for jk, terms in D_terms.items()}
+    D_sums = inertia_matrix(links, tape, theta_std)  # Eq. (2) by composite rigid bodies
     phi_sums = [sp.Add(*terms) for terms in phi_terms]
-    C_full = coriolis_matrix(links, tape, coords.expand(qd), theta_std)
+    C_full = coriolis_matrix(links, tape, coords.expand(qd), theta_std, lambda i: tick(len(links) + 1 + i, steps))
     if not coords.identity:  # mimic joints: reduce to the independent coordinates (:mod:`.reduction`)
         D_sums = coords.pairs(D_sums)
-        phi_sums = coords.vector(phi_sums)
         C_full = coords.matrix(C_full)
     D = sp.zeros(n, n)
     for (j, k), total in sorted(D_sums.items()):
@@ -276,6 +282,7 @@ def derive(robot: RobotSpec) -> SymbolicModel:
     if robot.regressor == "lumped":
         model.lumped_theta, model.lumped_Y = lump(model)
     t4 = time.perf_counter()
+    tick(steps, steps)
     model.timings = {
         "kinematics": t1 - t0,
         "inertia_coefficients": t2 - t1,

@@ -37,7 +37,7 @@ class CFunction:
     """One generated function: its arrays and what it computes (rendered by ``templates/emit``).
 
     ``kind`` "expressions": ``program`` (``const double`` locals) then ``assignments`` (``out[k] = ...``);
-    "forward_dynamics" / "inverse_dynamics": the fixed composition of D and h in the template.
+    "forward_dynamics": the fixed composition of D, h and the Cholesky solve in the template.
     """
 
     name: str
@@ -126,18 +126,20 @@ def model_functions(
     base = base or base_parameters(model)
     Yb = sp.Matrix.hstack(*[Y[:, c] for c in base.independent])
     h = model.bias_compact
+    tau = model.inverse_dynamics_compact
     n = model.n
     nth, ng = len(model.theta_std), max(len(model.geometry_symbols), 1)
 
-    def composed(kind: str, returns: str, third: str, out: str) -> CFunction:
-        ins = (("q", n), ("qd", n), (third, n), ("theta_std", nth), ("geo", ng))
-        return CFunction(f"{prefix}_{kind}", kind, returns, ins, ((out, n),), prefix=prefix, n=n)
+    ins = (("q", n), ("qd", n), ("tau", n), ("theta_std", nth), ("geo", ng))
+    forward = CFunction(f"{prefix}_forward_dynamics", "forward_dynamics", "int", ins, (("qdd", n),), prefix=prefix, n=n)
 
     return {
         "D": expression_function(f"{prefix}_D", model, [q, th, geo], [("D", model.D_compact)]),
         "h": expression_function(f"{prefix}_h", model, [q, qd, th, geo], [("h", h)]),
-        "forward_dynamics": composed("forward_dynamics", "int", "tau", "qdd"),
-        "inverse_dynamics": composed("inverse_dynamics", "void", "qdd", "tau"),
+        "forward_dynamics": forward,
+        "inverse_dynamics": expression_function(
+            f"{prefix}_inverse_dynamics", model, [q, qd, CArgument("qdd", model.vd), th, geo], [("tau", tau)]
+        ),
         "C": expression_function(f"{prefix}_C", model, [q, qd, th, geo], [("C", model.C_compact)]),
         "phi": expression_function(f"{prefix}_phi", model, [q, th, geo], [("phi", model.phi_compact)]),
         "Y": expression_function(f"{prefix}_Y", model, [q, qd, v, vd, geo], [("Y", Y)], use_cse=lumped),

@@ -8,6 +8,7 @@ derived once (:meth:`RobotModels.derive`) and handed to every component builder.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -25,9 +26,12 @@ class RobotModels:
     parametrized: SymbolicModel
 
     @classmethod
-    def derive(cls, robot: RobotSpec, model: SymbolicModel | None = None) -> RobotModels:
-        """Derive both models of ``robot`` (``model``: derive(robot) if already at hand)."""
-        return cls(model or derive(robot), derive(parametrize(robot)))
+    def derive(
+        cls, robot: RobotSpec, model: SymbolicModel | None = None, progress: Callable[[int, int], None] | None = None
+    ) -> RobotModels:
+        """Derive both models of ``robot`` (``model``: derive(robot) if already at hand; ``progress``: of the
+        parametrized derivation, see :func:`~modelgen.derivation.derive`)."""
+        return cls(model or derive(robot), derive(parametrize(robot), progress=progress))
 
     @property
     def robot(self) -> RobotSpec:
