@@ -8,7 +8,9 @@ C expressions (D, C, φ, Y, Y_b as C99 source), numeric (CasADi functions).
     python bench/derive.py [--json] [ROBOT ...]
 
 Targets (issue "Foundation"): 2-DOF < 1 s; 6-DOF spatial ≤ 10 s for D, C, φ,
-Y, base parameters and the C expressions together; 7-DOF ≤ 60 s.
+Y, base parameters and the C expressions together; 7-DOF ≤ 60 s.  Issue 11, on the
+random spatial robots of ``bench/random_robots.py``: 14 DOF ≤ 15 s, 20 DOF ≤ 60 s and
+≤ 500 MB, growth ≤ n³ between 7 and 20 DOF, a 1 + 2 × 7-DOF tree ≤ 20 s.
 """
 
 from __future__ import annotations

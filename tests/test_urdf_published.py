@@ -284,3 +284,60 @@ def test_plant_fmu_of_a_tree_with_a_mimic_joint(tmp_path) -> None:
     D = pin.crba(model, data, q)
     D = np.triu(D) + np.triu(D, 1).T
     _rel(qdd, np.linalg.solve(D, -pin.computeGeneralizedGravity(model, data, q)), 1e-10, "panda plant FMU: qdd(0)")
+
+
+def test_cosimulation_of_a_tree_under_slotine_li(tmp_path) -> None:
+    """Panda with its fingers (a tree with a mimic joint, 8 coordinates) tracking sines under the Slotine–Li law,
+    plant, controller and trajectory as FMUs in the co-simulation master: the proof's identity V(T) − V(0) =
+    −∫ sᵀ K_D s dt (Eq. 15), its O(h) sampling gap extrapolated from h and h/2 (cosim.verify.scenarios)."""
+    import yaml
+
+    from cosim import load_system, run
+    from cosim.verify import scenarios
+    from modelgen.fmu.build import build_fmu
+    from modelgen.fmu.controllers import controller_component
+    from modelgen.fmu.plant import plant_component
+    from modelgen.fmu.robot_models import RobotModels
+    from modelgen.fmu.trajectory import trajectory_component
+
+    robot = modelgen.load_robot(_robots_dir() / "panda_description/urdf/panda.urdf")
+    models = RobotModels.derive(robot)
+    n = robot.dof
+    parts = {
+        "plant": plant_component(models),
+        "controller": controller_component(models, "slotine_li"),
+        "trajectory": trajectory_component("sine", n, name="panda_trajectory"),
+    }
+    fmus = {key: build_fmu(c, 2, tmp_path / f"{key}.fmu") for key, c in parts.items()}
+    amplitude = {f"amplitude[{k + 1}]": 0.3 if k < 7 else 0.01 for k in range(n)}
+    offset = {f"offset[{k + 1}]": (-1.5 if k == 3 else 0.0) if k < 7 else 0.02 for k in range(n)}
+    connections = []
+    for k in range(1, n + 1):
+        connections += [[f"trajectory.{x}_d[{k}]", f"controller.{x}_d[{k}]"] for x in ("q", "qd", "qdd")]
+        connections += [[f"plant.{x}[{k}]", f"controller.{x}[{k}]"] for x in ("q", "qd")]
+        connections.append([f"controller.tau[{k}]", f"plant.tau[{k}]"])
+    system = {
+        "name": "panda_slotine_li",
+        "step": 0.001,
+        "stop_time": 0.5,
+        "algorithm": "gauss-seidel",
+        "components": {
+            "trajectory": {"fmu": str(fmus["trajectory"]), "parameters": {**amplitude, **offset}},
+            # wrist and fingers carry little inertia: gains the 1 ms sampled loop keeps stable (h K_D / D_kk < 2)
+            "controller": {
+                "fmu": str(fmus["controller"]),
+                "parameters": {"KD[5]": 1.0, "KD[6]": 1.0, "KD[7]": 0.2, "KD[8]": 0.5},
+            },
+            "plant": {"fmu": str(fmus["plant"]), "parameters": {"q0[4]": -1.4, "q0[8]": 0.02}},
+        },
+        "connections": connections,
+        "record": ["controller.V"] + [f"controller.s[{k}]" for k in range(1, n + 1)],
+    }
+    path = tmp_path / "panda.yaml"
+    path.write_text(yaml.safe_dump(system))
+    loaded = load_system(path)
+    result = run(loaded)
+    V = result["controller.V"]
+    assert V[-1] < V[0]  # V non-increasing along the run
+    checks = scenarios._lyapunov("panda", "Eq. 15", loaded, result, scenarios._slotine_li_dissipation)
+    assert all(c.passed for c in checks), [c.line() for c in checks]

@@ -149,8 +149,10 @@ def _planar2_slotine_li(system: System, result: Result) -> list[Check]:
 
 
 def _slotine_li_dissipation(system: System, result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    s = np.column_stack([_column(result, f"controller.s[{i}]") for i in (1, 2)])
-    KD = np.array([value(system, "controller", f"KD[{i}]") for i in (1, 2)])
+    """(t, V, sᵀ K_D s) of a Slotine–Li controller with any number of joints (its recorded s[1], s[2], …)."""
+    joints = range(1, 1 + sum(1 for name in result.names if name.startswith("controller.s[")))
+    s = np.column_stack([_column(result, f"controller.s[{i}]") for i in joints])
+    KD = np.array([value(system, "controller", f"KD[{i}]") for i in joints])
     return result.time, _column(result, "controller.V"), np.sum(KD * s**2, axis=1)
 
 
