@@ -58,7 +58,7 @@ bench: teleop-fmus $(STAMP)
 generate: $(STAMP)
 	$(BIN)/modelgen generate $(ROBOT)
 
-## teleop-fmus: the 1-DOF teleoperator component FMUs (FMI 2) into generated/teleop/
+## teleop-fmus: the 1-DOF teleoperator component FMUs (FMI 2) into generated/teleop/fmi2/
 teleop-fmus: $(STAMP)
 	$(BIN)/modelgen generate-teleop --fmi 2 --out $(TELEOP)
 

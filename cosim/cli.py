@@ -1,7 +1,8 @@
 """The ``cosim`` command line.
 
-* ``cosim run SYSTEM [--stop-time T] [--step H] [--out DIR]``: runs a co-simulation (compact YAML
-  system or SSP ``.ssd``), writes ``DIR/<system>.csv`` and ``DIR/<system>.npz`` and prints a run summary;
+* ``cosim run SYSTEM [--stop-time T] [--step H] [--set COMP.NAME=VALUE ...] [--set-file FILE]
+  [--record COMP.VAR ...] [--fmi-logging] [--out DIR]``: runs a co-simulation (compact YAML system, SSP
+  ``.ssd`` or ``.ssp``), writes ``DIR/<system>.csv``, ``.npz`` and ``.units.json`` and prints a run summary;
 * ``cosim export-ssp SYSTEM OUT.ssd|OUT.ssp``: an SSP 1.0 description (FMUs by relative path) or a
   self-contained SSP package (the FMUs inside, under ``resources/``);
 * ``cosim plot RESULT [--out PNG]``: a PNG of a result (``.csv`` or ``.npz`` from ``cosim run``),
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import os
 import sys
 from collections.abc import Sequence
 from dataclasses import replace
@@ -26,16 +28,50 @@ from pathlib import Path
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``cosim`` console script."""
+    """Entry point of the ``cosim`` console script (output into a closed pipe, ``| head``, ends quietly)."""
+    try:
+        return _main(argv)
+    except BrokenPipeError:
+        # the reader went away: nothing more to say, and no traceback when Python flushes stdout at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    """The command line of :func:`main`."""
     parser = argparse.ArgumentParser(prog="cosim", description="Co-simulate FMUs (FMI 2.0/3.0) with a fixed step.")
     parser.add_argument("--version", action="version", version=f"cosim (teleop-fmi) {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    run_p = sub.add_parser("run", help="run a system (.yaml or .ssd)", description="Run a co-simulation system.")
+    run_p = sub.add_parser(
+        "run",
+        help="run a system (.yaml, .ssd or .ssp); write DIR/<system>.csv, .npz and .units.json",
+        description="Run a co-simulation system (compact YAML, SSP .ssd, or an .ssp package) with a fixed step; "
+        "write OUT/<system>.csv (plain column names), OUT/<system>.npz and OUT/<system>.units.json.",
+    )
     run_p.add_argument("system", metavar="SYSTEM")
     run_p.add_argument("--stop-time", type=float, help="override the stop time (s)")
     run_p.add_argument("--step", type=float, help="override the macro step (s)")
     run_p.add_argument("--out", default="generated/cosim", help="output folder (default generated/cosim)")
-    run_p.add_argument("--quiet", action="store_true", help="no progress bar")
+    run_p.add_argument("--quiet", action="store_true", help="no progress bar (there is none off a terminal anyway)")
+    run_p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="COMP.NAME=VALUE",
+        help="a parameter or start value of a component (repeatable; after the system's own and --set-file)",
+    )
+    run_p.add_argument(
+        "--set-file", metavar="FILE", help="a YAML or JSON mapping {COMP.NAME: VALUE} of parameters and start values"
+    )
+    run_p.add_argument(
+        "--record",
+        action="extend",
+        nargs="+",
+        default=[],
+        metavar="COMP.VAR",
+        help="outputs to record besides the connected ones (repeatable)",
+    )
+    run_p.add_argument("--fmi-logging", action="store_true", help="FMU logging on, every message on stderr")
     ssp_p = sub.add_parser(
         "export-ssp",
         help="write a system as an SSP 1.0 .ssd, or as a self-contained .ssp package",
@@ -92,14 +128,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .load import load_system
     from .master import CosimError, run
     from .results import write_csv, write_npz
-    from .system import SystemError_
+    from .system import SystemError_, whole_steps
 
     try:
         system = load_system(args.system)
         if args.command == "export-ssp":
             from .ssp import write_ssd, write_ssp
 
-            print((write_ssp if str(args.out).lower().endswith(".ssp") else write_ssd)(system, args.out))
+            suffix = Path(args.out).suffix.lower()
+            if suffix not in (".ssd", ".ssp"):
+                raise SystemError_(str(args.out), "OUT", "a file name ending in .ssd or .ssp", repr(suffix or "none"))
+            print((write_ssp if suffix == ".ssp" else write_ssd)(system, args.out))
             return 0
         if args.stop_time is not None:
             if not args.stop_time > 0:
@@ -109,17 +148,39 @@ def main(argv: Sequence[str] | None = None) -> int:
             if not args.step > 0:
                 raise SystemError_(args.system, "--step", "a positive number", str(args.step))
             system = replace(system, step=args.step)
+        overrides = _overrides(args, system)
+        if overrides:
+            components = dict(system.components)
+            for comp, values in overrides.items():
+                components[comp] = replace(components[comp], parameters={**components[comp].parameters, **values})
+            system = replace(system, components=components)
+        if args.record:
+            system = replace(system, record=tuple(dict.fromkeys((*system.record, *args.record))))
+        if args.stop_time is not None or args.step is not None:
+            whole_steps(system.step, system.stop_time, args.system, "--stop-time" if args.step is None else "--step")
 
-        def bar(fraction: float) -> None:
-            if not args.quiet:
-                filled = int(40 * fraction)
-                print(f"\r[{'#' * filled}{'.' * (40 - filled)}] {100 * fraction:5.1f}%", end="", file=sys.stderr)
+        from tqdm import tqdm
 
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)  # before the run: an unwritable --out fails at once
-        result = run(system, progress=bar)
-        if not args.quiet:
-            print(file=sys.stderr)
+        # a bar on a terminal only (disable=None), and only for a run longer than a second (delay)
+        with tqdm(
+            total=system.stop_time,
+            desc=system.name,
+            unit="s",
+            unit_scale=False,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.3g}/{total:.3g} s simulated [{elapsed}<{remaining}]",
+            disable=True if args.quiet else None,
+            delay=1.0,
+            leave=False,
+            file=sys.stderr,
+        ) as pbar:
+
+            def bar(fraction: float) -> None:
+                pbar.update(fraction * system.stop_time - pbar.n)
+
+            log = (lambda line: pbar.write(line, file=sys.stderr)) if args.fmi_logging else None
+            result = run(system, progress=bar, fmi_log=log)
         csv = write_csv(result, out / f"{system.name}.csv")
         write_npz(result, out / f"{system.name}.npz")
         per_step = 1e6 * result.wall_time / max(result.fmu_steps, 1)
@@ -140,9 +201,67 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CosimError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:
+        raise
     except OSError as exc:
         print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
         return 2
+
+
+def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, float]]:
+    """``--set-file`` then ``--set``: {component: {variable: value}}, each name checked against the system."""
+    import math
+
+    import yaml
+
+    from .system import SystemError_
+
+    pairs: list[tuple[str, str, object]] = []  # (where, COMP.NAME, value)
+    if args.set_file:
+        path = Path(args.set_file)
+        try:
+            if path.stat().st_size > 1 << 20:
+                raise SystemError_(str(path), "<file>", "at most 1 MB")
+            doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            raise SystemError_(
+                str(path), "<file>", "a readable YAML or JSON mapping", str(exc).splitlines()[0]
+            ) from None
+        if not isinstance(doc, dict):
+            raise SystemError_(str(path), "<file>", "a mapping COMP.NAME: VALUE", type(doc).__name__)
+        pairs += [(f"{path}: {key}", str(key), value) for key, value in doc.items()]
+    for item in args.set:
+        key, sep, text = item.partition("=")
+        try:
+            value: object = float(text) if sep else None
+        except ValueError:
+            value = text
+        pairs.append((f"--set {item}", key, value))
+    out: dict[str, dict[str, float]] = {}
+    for where, key, value in pairs:
+        comp, dot, name = key.strip().partition(".")
+        if not dot or not name or comp not in system.components:  # type: ignore[attr-defined]
+            known = ", ".join(system.components)  # type: ignore[attr-defined]
+            raise SystemError_(args.system, where, f"COMP.NAME=VALUE with COMP one of {known}", repr(key))
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise SystemError_(args.system, where, "a finite number", repr(value))
+        variable = _variables(system.components[comp].fmu).get(name)  # type: ignore[attr-defined]
+        if variable is None or variable.causality not in ("parameter", "input") or variable.variability == "constant":
+            raise SystemError_(args.system, where, f"a parameter or input of the FMU of {comp}", repr(name))
+        out.setdefault(comp, {})[name] = float(value)
+    return out
+
+
+def _variables(fmu: Path) -> dict:
+    """The model variables of an FMU by name (its modelDescription.xml)."""
+    from fmpy import read_model_description
+
+    from .system import SystemError_
+
+    try:
+        return {v.name: v for v in read_model_description(str(fmu)).modelVariables}
+    except Exception as exc:  # fmpy raises plain exceptions for a bad zip or XML
+        raise SystemError_(str(fmu), "<file>", "a readable FMU", str(exc).splitlines()[0] if str(exc) else "") from None
 
 
 def _version() -> str:
@@ -169,6 +288,8 @@ def _plot(args: argparse.Namespace) -> int:
     except ResultFileError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        raise
     except OSError as exc:
         print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
         return 2
@@ -187,13 +308,19 @@ def _report(args: argparse.Namespace) -> int:
     except ReportError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        raise
     except OSError as exc:
         print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
         return 2
     print(f"-> {path}")
-    failed = [o.stem for o in outcomes if o.status == "failed" or (args.only and o.status == "skipped")]
-    if failed:
-        print(f"cosim: error: scenario(s) not run: {', '.join(failed)} (see {path})", file=sys.stderr)
+    failed = [o.stem for o in outcomes if o.status == "failed"]
+    skipped = [o.stem for o in outcomes if o.status == "skipped"]
+    if failed or skipped:
+        parts = [f"failed: {', '.join(failed)}"] * bool(failed) + [
+            f"skipped (FMUs missing): {', '.join(skipped)}"
+        ] * bool(skipped)
+        print(f"cosim: error: scenario(s) {'; '.join(parts)} (see {path})", file=sys.stderr)
         return 1
     return 0
 
@@ -225,6 +352,8 @@ def _check(args: argparse.Namespace) -> int:
     except CheckSetupError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        raise
     except OSError as exc:
         print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
         return 2

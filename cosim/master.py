@@ -146,7 +146,7 @@ _FMI2_LOGS: dict[int, Callable[[int, object], None]] = {}
 _FMI2_KEYS = itertools.count(1)
 
 
-def _instantiate(spec: ComponentSpec, start: float) -> Instance:
+def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] | None = None) -> Instance:
     where = f"{spec.name} ({spec.fmu})"
     try:
         md = read_model_description(str(spec.fmu))
@@ -182,12 +182,18 @@ def _instantiate(spec: ComponentSpec, start: float) -> Instance:
 
     def record(status: int, message: object) -> None:
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-        log.append(f"[{labels[status] if 0 <= status < len(labels) else status}] {text}")
+        line = f"[{labels[status] if 0 <= status < len(labels) else status}] {text}"
+        log.append(line)
         del log[:-50]  # keep the last messages only
+        if echo is not None:
+            echo(f"{spec.name}: {line}")
 
     try:
         if fmi3:
-            fmu.instantiate(logMessage=lambda _env, status, _category, message: record(status, message))
+            fmu.instantiate(
+                loggingOn=echo is not None,
+                logMessage=lambda _env, status, _category, message: record(status, message),
+            )
             fmu.enterInitializationMode(startTime=start)
         else:
             # the FMI 2 logger is variadic: fmpy's C proxy formats the message, then calls the Python function
@@ -202,7 +208,7 @@ def _instantiate(spec: ComponentSpec, start: float) -> Instance:
             addLoggerProxy(ctypes.byref(callbacks))
             inst.callbacks = callbacks  # alive as long as the instance
             inst.log_key = key
-            fmu.instantiate(callbacks=callbacks)
+            fmu.instantiate(callbacks=callbacks, loggingOn=echo is not None)
             fmu.setupExperiment(startTime=start)
             fmu.enterInitializationMode()
         if spec.parameters:
@@ -517,16 +523,18 @@ def run(
     record: list[str] | None = None,
     progress: Callable[[float], None] | None = None,
     profile: bool = False,
+    fmi_log: Callable[[str], None] | None = None,
 ) -> Result:
     """Run ``system`` from 0 to ``stop_time``; record ``record`` (default: every connected output).
 
     With ``profile`` the time spent inside the FMUs' doStep is measured
-    (``Result.step_time``), so that the master's own overhead can be told apart.
+    (``Result.step_time``), so that the master's own overhead can be told apart.  With ``fmi_log`` the FMUs are
+    instantiated with logging on and every message they log is passed to it (``"<component>: [<status>] …"``).
     """
     insts: dict[str, Instance] = {}
     try:
         for name, spec in system.components.items():
-            insts[name] = _instantiate(spec, 0.0)
+            insts[name] = _instantiate(spec, 0.0, fmi_log)
         for c in system.connections:
             insts[c.src].vr(c.src_var)
             insts[c.dst].vr(c.dst_var)

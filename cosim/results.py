@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 import warnings
@@ -31,15 +32,27 @@ def atomic_write(path: Path, write: Callable[[str], None]) -> None:
         raise
 
 
+def units_path(csv: str | Path) -> Path:
+    """The sidecar of a CSV result that holds its units: ``<stem>.units.json`` beside it."""
+    csv = Path(csv)
+    return csv.with_name(csv.stem + ".units.json")
+
+
 def write_csv(result: Result, path: str | Path) -> Path:
-    """``time [s],comp.var [unit],…`` then one row per communication point."""
+    """``time,comp.var,…`` (plain names, as ``fmpy.util.read_csv``, pandas and ``fmpy simulate --input-file``
+    read them) then one row per communication point; the units go to :func:`units_path` ({"time": "s", …})."""
     path = Path(path)
-    header = ",".join(["time [s]"] + [f"{n} [{u}]" if u else n for n, u in zip(result.names, result.units)])
+    header = ",".join(["time", *result.names])
     data = np.column_stack([result.time, result.values])
 
     def write(tmp: str) -> None:
         np.savetxt(tmp, data, delimiter=",", header=header, comments="", fmt="%.17g")
 
+    def write_units(tmp: str) -> None:
+        units = {"time": "s", **{n: u for n, u in zip(result.names, result.units)}}
+        Path(tmp).write_text(json.dumps(units, indent=1) + "\n", encoding="utf-8")
+
+    atomic_write(units_path(path), write_units)
     atomic_write(path, write)
     return path
 
@@ -121,8 +134,17 @@ def _load_csv(path: Path) -> ResultTable:
     cells = header.split(",")
     first, _ = _split_header(cells[0])
     if first != "time" or len(cells) < 2:
-        raise ResultFileError(source, "<header>", "'time [s],component.variable [unit],…'", repr(header[:60]))
+        raise ResultFileError(source, "<header>", "'time,component.variable,…'", repr(header[:60]))
     names, units = zip(*[_split_header(c) for c in cells[1:]])
+    sidecar = units_path(path)
+    if sidecar.is_file():  # plain header (cosim run): the units are beside it
+        try:
+            known = json.loads(sidecar.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError) as exc:
+            raise ResultFileError(str(sidecar), "<file>", "a JSON mapping column -> unit", str(exc)) from None
+        if not isinstance(known, dict):
+            raise ResultFileError(str(sidecar), "<file>", "a JSON mapping column -> unit", type(known).__name__)
+        units = tuple(str(known.get(n, u)) for n, u in zip(names, units))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an empty data section is reported below, not warned about
         try:

@@ -6,6 +6,7 @@ file, the field and the expectation.  The format: docs/systems.md.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,6 +82,30 @@ def _positive(value: object, source: str, where: str) -> float:
     return float(value)
 
 
+MAX_STEPS = 10**9  # macro steps of one run: beyond, the result table alone would not fit in memory
+
+
+def whole_steps(step: float, stop_time: float, source: str, where: str) -> int:
+    """The number of macro steps stop_time / step, which must be a finite whole number (to 1e-9) ≤ MAX_STEPS.
+
+    A stop time between two communication points is refused rather than rounded (0.01 s at 0.7 ms would
+    otherwise stop at 0.0098 s)."""
+    if not (math.isfinite(step) and math.isfinite(stop_time)):
+        raise SystemError_(source, where, "a finite step and stop time", f"step {step!r}, stop_time {stop_time!r}")
+    ratio = stop_time / step
+    if not ratio <= MAX_STEPS:
+        raise SystemError_(source, where, f"at most {MAX_STEPS} macro steps", f"{ratio:.3g}")
+    steps = round(ratio)
+    if steps < 1 or abs(ratio - steps) > 1e-9 * max(steps, 1):
+        raise SystemError_(
+            source,
+            where,
+            "a stop time that is a whole number of macro steps",
+            f"stop_time {stop_time:g} s / step {step:g} s = {ratio:.6g}",
+        )
+    return steps
+
+
 def parse_system(doc: object, source: str, base: Path) -> System:
     """Build a :class:`System` from the parsed YAML mapping."""
     if not isinstance(doc, dict):
@@ -106,6 +131,7 @@ def parse_system(doc: object, source: str, base: Path) -> System:
         raise SystemError_(source, "name", "an identifier", repr(name))
     step = _positive(doc.get("step"), source, "step")
     stop = _positive(doc.get("stop_time"), source, "stop_time")
+    whole_steps(step, stop, source, "stop_time")
     algorithm = doc.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
         raise SystemError_(source, "algorithm", " or ".join(ALGORITHMS), repr(algorithm))

@@ -77,9 +77,12 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("--json", action="store_true", help="print one JSON object")
     gen = sub.add_parser(
         "generate",
-        help="write C model functions and the plant FMU(s) with a manifest",
-        description="Derive the model, then write C99 model functions (D, C, phi, Y, Y_b) and the plant FMU "
-        "(FMI 2.0 and/or 3.0 co-simulation) with a manifest of SHA-256 hashes.",
+        help="write C model functions and 14 FMUs (16 with DC motors): plant, 8 controllers, 5 trajectories",
+        description="Derive the model and check it, then write into DIR: c/ (C99 model functions D, h, C, phi, Y, "
+        "Y_b, forward and inverse dynamics), fmi2/ and/or fmi3/ with 14 co-simulation FMUs — the plant, the "
+        "controllers pd, pd_gravity, inverse_dynamics, slotine_li, robust_sigma and robust_unmodeled (structures "
+        "eq27, eq41, eq44), and the trajectories cubic, quintic, lspb, via and sine; robots with DC motors on "
+        "every joint add the voltage-driven plant and the motor PD (16) — and manifest.json with SHA-256 hashes.",
     )
     robot_args(gen)
     gen.add_argument("--out", metavar="DIR", help="output folder (default generated/<robot>/)")
@@ -203,9 +206,38 @@ def _locks(robot: str, items: Sequence[str]) -> dict[str, float]:
     return _assignments(robot, "--lock", items, "JOINT=VALUE with a finite number (rad or m)")
 
 
+#: options whose value may start with "-" (compiler flags): argparse would take "-O2" for an option
+_DASH_VALUES = ("--cflags",)
+
+
+def _join_dash_values(argv: Sequence[str]) -> list[str]:
+    """``--cflags -O2`` → ``--cflags=-O2``, so that ``modelgen bench ROBOT --cflags "-O2 -march=native"`` parses."""
+    out: list[str] = []
+    args = list(argv)
+    k = 0
+    while k < len(args):
+        if args[k] in _DASH_VALUES and k + 1 < len(args):
+            out.append(f"{args[k]}={args[k + 1]}")
+            k += 2
+            continue
+        out.append(args[k])
+        k += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``modelgen`` console script."""
-    args = _parser().parse_args(argv)
+    """Entry point of the ``modelgen`` console script (output into a closed pipe, ``| head``, ends quietly)."""
+    try:
+        return _main(argv)
+    except BrokenPipeError:
+        # the reader went away: nothing more to say, and no traceback when Python flushes stdout at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    """The command line of :func:`main`."""
+    args = _parser().parse_args(_join_dash_values(sys.argv[1:] if argv is None else argv))
     try:
         if args.command == "examples":
             return _examples(args.dir)

@@ -69,7 +69,7 @@ def _write_bundle(
         for k, version in enumerate(versions):
             say(f"[{first_step + k}/{steps}] building {len(components)} FMI {version}.0 FMUs")
             for c in components:
-                rel = f"fmi{version}/{c.model_identifier}.fmu" if fmi == "both" else f"{c.model_identifier}.fmu"
+                rel = f"fmi{version}/{c.model_identifier}.fmu"  # the same layout whatever ``fmi`` asks for
                 build_fmu(c, version, tmp / rel)
                 files[rel] = (tmp / rel).read_bytes()
         manifest = {

@@ -21,13 +21,13 @@ def planar2():
 @pytest.fixture(scope="session")
 def check_fmus(tmp_path_factory) -> Path:
     """The FMU folder of ``cosim check`` as ``make check-fmus`` lays it out, built once per session (FMI 2):
-    ``teleop/<id>.fmu`` (every teleoperator FMU) and ``<robot>/fmi2/<id>.fmu`` for the robots the checks use."""
+    ``teleop/fmi2/<id>.fmu`` (every teleoperator FMU) and ``<robot>/fmi2/<id>.fmu`` for the robots the checks use."""
     from modelgen.generate import generate, generate_teleop
 
     root = tmp_path_factory.mktemp("check_fmus")
     generate_teleop(root / "teleop", fmi="2")
     for robot in CHECK_ROBOTS:
-        generate(EXAMPLES / f"{robot}.yaml", root / robot / "fmi2", fmi="2")
+        generate(EXAMPLES / f"{robot}.yaml", root / robot, fmi="2")
     return root
 
 

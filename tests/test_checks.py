@@ -83,3 +83,30 @@ def test_cli_check_exit_codes(tmp_path):
     assert "nope.yaml" in missing.stderr and "Traceback" not in missing.stderr
     helptext = run_cli("derive", "--help")
     assert helptext.returncode == 0 and "--latex" in helptext.stdout
+
+
+def test_summary_reads_as_numbers() -> None:
+    """The summary lists every base parameter with decimals (no rationals such as 5929*m_2/250000), and states
+    positive definiteness as the smallest eigenvalue of D over the states checked, here recomputed with numpy."""
+    import re
+
+    import numpy as np
+    from conftest import EXAMPLES
+
+    from modelgen.evaluation.summary import summary_text
+
+    model = modelgen.derive(modelgen.load_robot(EXAMPLES / "arm3.yaml"))
+    checks = modelgen.run_checks(model, samples=10)
+    text = summary_text(model, checks)
+    base = modelgen.base_parameters(model)
+    rows = [line for line in text.splitlines() if re.match(r"^\s+\d+\s", line)]
+    assert len(rows) == base.count == 15
+    assert not any(re.search(r"\d/\d", row) for row in rows), rows
+    # 1.67468245269453 printed as 1.67468: six significant digits
+    assert "1.67468*Iyz_2" in text and "1.67468245" not in text
+    line = next(line for line in text.splitlines() if "positive definite" in line)
+    shown = float(re.search(r"smallest eigenvalue of D ([0-9.e+-]+) > 0 over 10 random states", line).group(1))
+    rng = np.random.default_rng(0)
+    num = modelgen.numeric(model)
+    states = [rng.uniform(-np.pi, np.pi, 3) for _ in range(200)]
+    assert shown >= min(np.linalg.eigvalsh(num.D(q)).min() for q in states) * (1 - 1e-3)

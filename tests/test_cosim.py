@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -138,29 +139,57 @@ def test_algebraic_loop_is_refused_and_named(fmus, tmp_path):
 
 
 def test_cli_writes_csv_and_npz_with_units(fmus, tmp_path):
+    """Plain CSV column names (units in <system>.units.json and the npz) that fmpy reads as they are; --set
+    changes a start value and a parameter (q0[1] = 0.35 shows in the first row of plant.q[1]; the plant's h1_gain
+    off its default 0 changes the run), --record adds an output, --set-file works like --set."""
+    from fmpy.util import read_csv
+
     loop_system(fmus, tmp_path)
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "cosim",
-            "run",
-            str(tmp_path / "system.yaml"),
-            "--out",
-            str(tmp_path / "out"),
-            "--stop-time",
-            "0.05",
-            "--quiet",
-        ],
-        capture_output=True,
-        text=True,
-    )
+
+    def cli(*extra: str) -> subprocess.CompletedProcess:
+        cmd = [sys.executable, "-m", "cosim", "run", str(tmp_path / "system.yaml"), "--stop-time", "0.05", "--quiet"]
+        return subprocess.run([*cmd, *extra], capture_output=True, text=True)
+
+    out = cli("--out", str(tmp_path / "out"))
     assert out.returncode == 0, out.stderr
+    assert "us per FMU step" in out.stdout
     header = (tmp_path / "out" / "loop.csv").read_text().splitlines()[0]
-    assert header.startswith("time [s],") and "plant.q[1] [rad]" in header and "controller.tau[1] [N.m]" in header
+    assert (
+        header.startswith("time,")
+        and "plant.q[1]," in header
+        and "[" not in header.replace("[1]", "").replace("[2]", "")
+    )
+    units = json.loads((tmp_path / "out" / "loop.units.json").read_text())
+    assert units["time"] == "s" and units["plant.q[1]"] == "rad" and units["controller.tau[1]"] == "N.m"
+    table = read_csv(str(tmp_path / "out" / "loop.csv"))
+    assert table["time"][0] == 0.0 and table["plant.q[1]"][0] == 0.2
+    assert cosim.load_result(tmp_path / "out" / "loop.csv").units[table.dtype.names.index("plant.q[1]") - 1] == "rad"
     data = np.load(tmp_path / "out" / "loop.npz")
     assert data["values"].shape == (51, len(data["names"]))
-    assert "us per FMU step" in out.stdout
+    base = read_csv(str(tmp_path / "out" / "loop.csv"))
+    (tmp_path / "set.yaml").write_text("plant.h1_gain: 0.5\n")
+    out = cli(
+        "--out",
+        str(tmp_path / "set"),
+        "--set",
+        "plant.q0[1]=0.35",
+        "--set-file",
+        str(tmp_path / "set.yaml"),
+        "--record",
+        "controller.V",
+    )
+    assert out.returncode == 0, out.stderr
+    changed = read_csv(str(tmp_path / "set" / "loop.csv"))
+    assert changed["plant.q[1]"][0] == 0.35 and "controller.V" in changed.dtype.names
+    assert not np.allclose(changed["plant.q[2]"][1:], base["plant.q[2]"][1:], rtol=0, atol=1e-9)
+    for bad, code, text in (
+        (["--set", "plant.q0[1]=x"], 2, "--set plant.q0[1]=x: expected a finite number"),
+        (["--set", "nobody.q=1"], 2, "--set nobody.q=1: expected COMP.NAME=VALUE with COMP one of"),
+        (["--set", "plant.nope=1"], 2, "--set plant.nope=1: expected a parameter or input of the FMU"),
+        (["--stop-time", "0.0105"], 2, "--stop-time: expected a stop time that is a whole number of macro steps"),
+    ):
+        out = cli("--out", str(tmp_path / "bad"), *bad)
+        assert out.returncode == code and text in out.stderr and out.stderr.count("\n") == 1, out.stderr
 
 
 @pytest.mark.parametrize(

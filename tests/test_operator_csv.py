@@ -374,11 +374,11 @@ def test_cli_operator_table(tmp_path, capsys):
     path.write_text("t,F\n0,0\n0.5,3\n1,0\n")
     out = tmp_path / "teleop"
     assert main(["generate-teleop", "--out", str(out), "--fmi", "3", "--quiet", "--operator-table", str(path)]) == 0
-    with zipfile.ZipFile(out / f"{MODEL}.fmu") as zf:
+    with zipfile.ZipFile(out / "fmi3" / f"{MODEL}.fmu") as zf:
         assert zf.read(RESOURCE) == b"time,force\n0.0,0.0\n0.5,3.0\n1.0,0.0\n"
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["operator_table"]["path"] == "mine.csv"
-    assert f"{MODEL}.fmu" in manifest["outputs"] and "teleop_master.fmu" in manifest["outputs"]
+    assert f"fmi3/{MODEL}.fmu" in manifest["outputs"] and "fmi3/teleop_master.fmu" in manifest["outputs"]
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -757,5 +757,5 @@ def test_the_manifest_hashes_the_validated_bytes(tmp_path, monkeypatch):
     monkeypatch.setattr(generate, "teleop_components", then_remove)
     manifest = generate.generate_teleop(tmp_path / "out", fmi="3", operator_table=path)
     assert manifest["operator_table"] == {"path": "mine.csv", "sha256": hashlib.sha256(data).hexdigest()}
-    with zipfile.ZipFile(tmp_path / "out" / f"{MODEL}.fmu") as zf:
+    with zipfile.ZipFile(tmp_path / "out" / "fmi3" / f"{MODEL}.fmu") as zf:
         assert zf.read(RESOURCE) == parse_force_table(data).csv()  # what was validated is what is shipped

@@ -91,7 +91,7 @@ def test_commands_work_from_any_folder(installed, tmp_path):
     assert run("modelgen", "check", robot, "--samples", "3").stdout.count("ok  ") >= 5
     run("modelgen", "generate", robot, "--quiet")  # -> generated/planar2/fmi2/, fmi3/
     assert (work / "generated" / "planar2" / "fmi3" / "planar2_plant.fmu").is_file()
-    run("modelgen", "generate-teleop", "--fmi", "2", "--quiet")  # -> generated/teleop/*.fmu
+    run("modelgen", "generate-teleop", "--fmi", "2", "--quiet")  # -> generated/teleop/fmi2/*.fmu
     bench = run("modelgen", "bench", robot, "--json").stdout
     assert '"forward_dynamics"' in bench
     # the systems of examples/systems refer to ../../generated/...: the layout `modelgen examples` recreates

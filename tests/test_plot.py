@@ -95,7 +95,7 @@ def test_same_data_same_png_bytes(tmp_path):
     b = plot_result(load_result(write_npz(r, tmp_path / "r.npz")), tmp_path / "b.png", title="t")
     assert a.read_bytes() == b.read_bytes()
     assert b"Software" not in a.read_bytes()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png", "b.png", "r.csv", "r.npz"]  # no temp files
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png", "b.png", "r.csv", "r.npz", "r.units.json"]  # no temp
 
 
 def test_joint_space_tracking_is_computed_from_q_and_q_d():

@@ -76,7 +76,7 @@ def test_shipped_ssd_is_valid_ssp_and_equals_its_yaml(yaml_path, tmp_path):
 @pytest.fixture(scope="module")
 def wave_tree(tmp_path_factory) -> Path:
     """A tree like the repository's: the shipped scenario (d) wave-variable files in examples/systems/, its FMI 2
-    FMUs built into generated/teleop/."""
+    FMUs built into generated/teleop/fmi2/."""
     from modelgen.fmu.build import build_fmu
     from modelgen.fmu.teleop import teleop_components
 
@@ -85,7 +85,7 @@ def wave_tree(tmp_path_factory) -> Path:
     tree = tmp_path_factory.mktemp("wave_tree")
     systems = tree / "examples" / "systems"
     systems.mkdir(parents=True)
-    fmus = tree / "generated" / "teleop"
+    fmus = tree / "generated" / "teleop" / "fmi2"
     fmus.mkdir(parents=True)
     shipped = SYSTEMS / "teleop_d_wave.ssd"
     wanted = {Path(c.get("source")).stem for c in _components(shipped)}
@@ -137,7 +137,7 @@ def test_fmpy_ssp_importer_runs_the_shipped_ssd_unchanged(wave_tree, tmp_path, m
 
     def extract(filename, *args, **kwargs):
         # FMPy resolves component sources against the folder the .ssp is unpacked to: unpack it next to the
-        # shipped .ssd so that its relative paths ../../generated/teleop/*.fmu resolve as they do in the repo.
+        # shipped .ssd so that its relative paths ../../generated/teleop/fmi2/*.fmu resolve as they do in the repo.
         if str(filename).endswith(".ssp"):
             unpacked = tmp_path / "unpacked" / "examples" / "systems"
             unpacked.mkdir(parents=True, exist_ok=True)

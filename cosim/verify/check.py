@@ -124,7 +124,7 @@ class Context:
     """Where a group finds its FMUs and writes its figures, and how thorough it is.
 
     ``fmus``: the folder ``make generate`` / ``make teleop-fmus`` write (``generated/``: the
-    teleoperator FMUs under ``teleop/``, a robot's under ``<robot>/``); ``out``: the folder of the
+    teleoperator FMUs under ``teleop/fmi2/``, a robot's under ``<robot>/``); ``out``: the folder of the
     report and its figures (``None``: no figures); ``quick``: the fast subset (fewer frequencies,
     shorter runs) that ``make test`` runs; ``robots``: the folder of the robot files, which the checks
     that need the robot's model hand to ``modelgen linearize``.
@@ -136,7 +136,7 @@ class Context:
     robots: Path = Path("examples/robots")  # the robot files (for ``modelgen linearize``)
 
     def fmu(self, relative: str) -> Path:
-        """The FMU ``relative`` to ``fmus`` (e.g. ``teleop/teleop_master.fmu``)."""
+        """The FMU ``relative`` to ``fmus`` (e.g. ``teleop/fmi2/teleop_master.fmu``)."""
         return self.fmus / relative
 
     def figure(self, name: str) -> tuple[Path | None, str]:

@@ -98,10 +98,10 @@ def _law(**gains: float) -> dict[str, float]:
 def _bodies(operator: str, operator_parameters: dict, feedthrough: bool, environment: dict) -> Components:
     ft = "_ft" if feedthrough else ""
     return {
-        "operator": {"fmu": f"teleop/{operator}.fmu", "parameters": {**operator_parameters, **OPERATOR}},
-        "master": {"fmu": f"teleop/teleop_master{ft}.fmu", "parameters": dict(MASTER)},
-        "slave": {"fmu": f"teleop/teleop_slave{ft}.fmu", "parameters": dict(SLAVE)},
-        "environment": {"fmu": "teleop/teleop_environment_constant.fmu", "parameters": dict(environment)},
+        "operator": {"fmu": f"teleop/fmi2/{operator}.fmu", "parameters": {**operator_parameters, **OPERATOR}},
+        "master": {"fmu": f"teleop/fmi2/teleop_master{ft}.fmu", "parameters": dict(MASTER)},
+        "slave": {"fmu": f"teleop/fmi2/teleop_slave{ft}.fmu", "parameters": dict(SLAVE)},
+        "environment": {"fmu": "teleop/fmi2/teleop_environment_constant.fmu", "parameters": dict(environment)},
     }
 
 
@@ -122,10 +122,10 @@ def force_reflection_system(T: float, h: float) -> tuple[Components, Connections
     F_e through ``channel_delay``; tau_m = -K_f F_e(t - T), tau_s = Kd (v_m(t-T) - v_s) + Kp (x_m(t-T) - x_s)."""
     components = _bodies("teleop_operator_step", PUSH, False, WALL)
     components |= {
-        "feedback": {"fmu": "teleop/teleop_four_channel.fmu", "parameters": _law(C2=KF)},
-        "channel": {"fmu": "teleop/channel_delay.fmu", "parameters": {"delay": T, "min_step": h}},
+        "feedback": {"fmu": "teleop/fmi2/teleop_four_channel.fmu", "parameters": _law(C2=KF)},
+        "channel": {"fmu": "teleop/fmi2/channel_delay.fmu", "parameters": {"delay": T, "min_step": h}},
         "tracker": {
-            "fmu": "teleop/teleop_four_channel.fmu",
+            "fmu": "teleop/fmi2/teleop_four_channel.fmu",
             "parameters": _law(Kv_s=KD, Kx_s=KP, C1_v=KD, C1_x=KP),
         },
     }
@@ -150,10 +150,13 @@ def wave_system(T: float, h: float) -> tuple[Components, Connections]:
     ``channel_wave_strict`` (b = Kd) with the wave-side slave PD ``teleop_wave_slave_pd``; tau_m = -F_md."""
     components = _bodies("teleop_operator_step", PUSH, False, WALL)
     components |= {
-        "feedback": {"fmu": "teleop/teleop_four_channel.fmu", "parameters": _law(C2=1.0)},
-        "channel": {"fmu": "teleop/channel_wave_strict.fmu", "parameters": {"delay": T, "b": B_WAVE, "min_step": h}},
+        "feedback": {"fmu": "teleop/fmi2/teleop_four_channel.fmu", "parameters": _law(C2=1.0)},
+        "channel": {
+            "fmu": "teleop/fmi2/channel_wave_strict.fmu",
+            "parameters": {"delay": T, "b": B_WAVE, "min_step": h},
+        },
         "tracker": {
-            "fmu": "teleop/teleop_wave_slave_pd.fmu",
+            "fmu": "teleop/fmi2/teleop_wave_slave_pd.fmu",
             "parameters": {"b": B_WAVE, "Kd": KD, "Kp": KP, "x_c0": 0.0},
         },
     }
@@ -216,12 +219,12 @@ def four_channel_system(operator: str, operator_parameters: dict) -> Builder:
     loop through everything, as scenario f's single controller)."""
 
     def build(T: float, h: float) -> tuple[Components, Connections]:
-        channel = "teleop/channel_delay_strict.fmu" if T > 0 else "teleop/channel_delay.fmu"
+        channel = "teleop/fmi2/channel_delay_strict.fmu" if T > 0 else "teleop/fmi2/channel_delay.fmu"
         gains = lawrence_gains()
         components = _bodies(operator, operator_parameters, True, CONTACT)
         components |= {
-            "law_master": {"fmu": "teleop/teleop_four_channel.fmu", "parameters": dict(gains)},
-            "law_slave": {"fmu": "teleop/teleop_four_channel.fmu", "parameters": dict(gains)},
+            "law_master": {"fmu": "teleop/fmi2/teleop_four_channel.fmu", "parameters": dict(gains)},
+            "law_slave": {"fmu": "teleop/fmi2/teleop_four_channel.fmu", "parameters": dict(gains)},
             "motion": {"fmu": channel, "parameters": {"delay": T, "min_step": h}},
             "force": {"fmu": channel, "parameters": {"delay": T, "min_step": h}},
         }
@@ -849,12 +852,12 @@ NOTES_FOUR_CHANNEL = (
 )
 
 _PLANT = (
-    "teleop/teleop_operator_step.fmu",
-    "teleop/teleop_master.fmu",
-    "teleop/teleop_slave.fmu",
-    "teleop/teleop_environment_constant.fmu",
-    "teleop/teleop_four_channel.fmu",
-    "teleop/channel_delay.fmu",
+    "teleop/fmi2/teleop_operator_step.fmu",
+    "teleop/fmi2/teleop_master.fmu",
+    "teleop/fmi2/teleop_slave.fmu",
+    "teleop/fmi2/teleop_environment_constant.fmu",
+    "teleop/fmi2/teleop_four_channel.fmu",
+    "teleop/fmi2/channel_delay.fmu",
 )
 
 GROUPS = [
@@ -863,7 +866,7 @@ GROUPS = [
         "delay.wave",
         "wave variables: stable and passive for every delay",
         run_wave,
-        (*_PLANT, "teleop/channel_wave_strict.fmu", "teleop/teleop_wave_slave_pd.fmu"),
+        (*_PLANT, "teleop/fmi2/channel_wave_strict.fmu", "teleop/fmi2/teleop_wave_slave_pd.fmu"),
         True,
         NOTES_WAVE,
     ),
@@ -872,14 +875,14 @@ GROUPS = [
         "Lawrence's transparent design with delayed channels",
         run_four_channel,
         (
-            "teleop/teleop_operator_sine.fmu",
-            "teleop/teleop_operator_step.fmu",
-            "teleop/teleop_master_ft.fmu",
-            "teleop/teleop_slave_ft.fmu",
-            "teleop/teleop_environment_constant.fmu",
-            "teleop/teleop_four_channel.fmu",
-            "teleop/channel_delay.fmu",
-            "teleop/channel_delay_strict.fmu",
+            "teleop/fmi2/teleop_operator_sine.fmu",
+            "teleop/fmi2/teleop_operator_step.fmu",
+            "teleop/fmi2/teleop_master_ft.fmu",
+            "teleop/fmi2/teleop_slave_ft.fmu",
+            "teleop/fmi2/teleop_environment_constant.fmu",
+            "teleop/fmi2/teleop_four_channel.fmu",
+            "teleop/fmi2/channel_delay.fmu",
+            "teleop/fmi2/channel_delay_strict.fmu",
         ),
         False,
         NOTES_FOUR_CHANNEL,

@@ -16,8 +16,8 @@ by file name:
   each predicted number, computed from the scenario's parameters, against the measured one, pass or fail.
 
 Every file is written atomically (temporary file, then rename).  A scenario that fails (bad file,
-FMU error) or whose claims do not hold is reported as failed and makes the command exit with status 1,
-after the report is written.
+FMU error) or whose claims do not hold is reported as failed, one whose FMUs are not built as skipped; either
+makes ``cosim report`` exit with status 1, after the report is written.
 """
 
 from __future__ import annotations

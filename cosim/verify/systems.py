@@ -17,7 +17,7 @@ def build(
     **options: object,
 ) -> System:
     """A :class:`System` as ``cosim run`` would read it from YAML; ``components[c]["fmu"]`` is relative to
-    ``ctx.fmus`` (e.g. ``teleop/teleop_master.fmu``); ``options``: loop_iterations, record, algorithm, …"""
+    ``ctx.fmus`` (e.g. ``teleop/fmi2/teleop_master.fmu``); ``options``: loop_iterations, record, algorithm, …"""
     doc = {"name": name, "step": step, "stop_time": stop_time, "components": components, "connections": connections}
     doc.update(options)
     return parse_system(doc, f"<check {name}>", ctx.fmus)

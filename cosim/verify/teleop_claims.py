@@ -49,11 +49,11 @@ LOOP_TOLERANCE = 1e-10  # the master's default: max |g(u) − u| of the loop inp
 OPERATOR = {"amplitude": 5.0, "frequency": 0.5}  # F_h*(t) = 5 N sin(π t), the scenarios' operator
 
 FMUS = {
-    "operator": "teleop/teleop_operator_sine.fmu",
-    "master": "teleop/teleop_master_force_design.fmu",
-    "master_ft": "teleop/teleop_master_ft.fmu",
-    "four_channel": "teleop/teleop_four_channel.fmu",
-    "slave": "teleop/teleop_slave_ft.fmu",
+    "operator": "teleop/fmi2/teleop_operator_sine.fmu",
+    "master": "teleop/fmi2/teleop_master_force_design.fmu",
+    "master_ft": "teleop/fmi2/teleop_master_ft.fmu",
+    "four_channel": "teleop/fmi2/teleop_four_channel.fmu",
+    "slave": "teleop/fmi2/teleop_slave_ft.fmu",
 }
 
 #: the force-design teleoperator of the scenarios: operator → master (72) → law → slave → environment
@@ -78,12 +78,12 @@ CONNECTIONS = [
 
 def law_fmu(law: str) -> str:
     """The FMU of a slave law (``adaptive``, ``jumping``, ``known_tv``, ``disturbed_tv``, ``param_tv``, …)."""
-    return f"teleop/teleop_{law}_slave.fmu"
+    return f"teleop/fmi2/teleop_{law}_slave.fmu"
 
 
 def environment_fmu(kind: str) -> str:
     """The FMU of an environment kind (``constant``, ``jumping``, ``smooth``)."""
-    return f"teleop/teleop_environment_{kind}.fmu"
+    return f"teleop/fmi2/teleop_environment_{kind}.fmu"
 
 
 def fmu_parameters(ctx: Context, fmu: str, overrides: dict[str, float] | None = None) -> dict[str, float]:

@@ -100,12 +100,12 @@ QUICK_OMEGAS = (2.0, 10.0, 50.0)
 VERDICT_OMEGAS = np.logspace(-2.0, 4.0, 1201)
 
 FMUS = {
-    "operator": "teleop/teleop_operator_sine.fmu",
-    "master": "teleop/teleop_master_ft.fmu",
-    "master_force_design": "teleop/teleop_master_force_design.fmu",
-    "controller": "teleop/teleop_four_channel.fmu",
-    "slave": "teleop/teleop_slave_ft.fmu",
-    "environment": "teleop/teleop_environment_constant.fmu",
+    "operator": "teleop/fmi2/teleop_operator_sine.fmu",
+    "master": "teleop/fmi2/teleop_master_ft.fmu",
+    "master_force_design": "teleop/fmi2/teleop_master_force_design.fmu",
+    "controller": "teleop/fmi2/teleop_four_channel.fmu",
+    "slave": "teleop/fmi2/teleop_slave_ft.fmu",
+    "environment": "teleop/fmi2/teleop_environment_constant.fmu",
 }
 
 ENTRIES = ((0, 0), (0, 1), (1, 0), (1, 1))

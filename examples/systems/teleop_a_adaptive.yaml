@@ -16,12 +16,12 @@ step: 0.001
 stop_time: 10.0
 loop_iterations: 10
 components:
-  operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+  operator:     {fmu: ../../generated/teleop/fmi2/teleop_operator_sine.fmu,
                  parameters: {amplitude: 5.0, frequency: 0.5}}
-  master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
-  controller:   {fmu: ../../generated/teleop/teleop_adaptive_slave.fmu}
-  slave:        {fmu: ../../generated/teleop/teleop_slave_ft.fmu}
-  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu}
+  master:       {fmu: ../../generated/teleop/fmi2/teleop_master_force_design.fmu}
+  controller:   {fmu: ../../generated/teleop/fmi2/teleop_adaptive_slave.fmu}
+  slave:        {fmu: ../../generated/teleop/fmi2/teleop_slave_ft.fmu}
+  environment:  {fmu: ../../generated/teleop/fmi2/teleop_environment_constant.fmu}
 connections:
   - ["operator.F_h_star", "master.F_h_star"]
   - ["environment.F_e", "master.F_e"]

@@ -25,15 +25,15 @@ step: 0.001
 stop_time: 9.0
 loop_iterations: 10
 components:
-  operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+  operator:     {fmu: ../../generated/teleop/fmi2/teleop_operator_sine.fmu,
                  parameters: {amplitude: 5.0, frequency: 0.5}}
-  master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
-  controller:   {fmu: ../../generated/teleop/teleop_jumping_slave.fmu,
+  master:       {fmu: ../../generated/teleop/fmi2/teleop_master_force_design.fmu}
+  controller:   {fmu: ../../generated/teleop/fmi2/teleop_jumping_slave.fmu,
                  parameters: {"t_k[1]": 3.0, "t_k[2]": 6.0, M_ref: 2.5,
                               "B_ref[1]": 15.0, "B_ref[2]": 45.0, "B_ref[3]": 25.0,
                               "K_ref[1]": 500.0, "K_ref[2]": 2000.0, "K_ref[3]": 1000.0}}
-  slave:        {fmu: ../../generated/teleop/teleop_slave_ft.fmu}
-  environment:  {fmu: ../../generated/teleop/teleop_environment_jumping.fmu,
+  slave:        {fmu: ../../generated/teleop/fmi2/teleop_slave_ft.fmu}
+  environment:  {fmu: ../../generated/teleop/fmi2/teleop_environment_jumping.fmu,
                  parameters: {"t_k[1]": 3.0, "t_k[2]": 6.0, "B_k[1]": 10.0, "B_k[2]": 40.0,
                               "B_k[3]": 20.0, "K_k[1]": 500.0, "K_k[2]": 2000.0, "K_k[3]": 1000.0}}
 connections:

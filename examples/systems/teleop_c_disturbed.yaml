@@ -31,15 +31,15 @@ step: 0.001
 stop_time: 10.0
 loop_iterations: 10
 components:
-  operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+  operator:     {fmu: ../../generated/teleop/fmi2/teleop_operator_sine.fmu,
                  parameters: {amplitude: 5.0, frequency: 0.5}}
-  master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
-  controller:   {fmu: ../../generated/teleop/teleop_disturbed_tv_slave.fmu,
+  master:       {fmu: ../../generated/teleop/fmi2/teleop_master_force_design.fmu}
+  controller:   {fmu: ../../generated/teleop/fmi2/teleop_disturbed_tv_slave.fmu,
                  parameters: {KD: 100.0}}
-  slave:        {fmu: ../../generated/teleop/teleop_slave_ft.fmu}
+  slave:        {fmu: ../../generated/teleop/fmi2/teleop_slave_ft.fmu}
   # the TRUE environment differs from the controller's model (M0 0.5, M1 0.2, omega_M 2 pi, B0 20, B1 5,
   # omega_B pi, K0 1000, K1 300, omega_K 3 pi): bounded disturbances Delta_theta, Delta_M (Eqs. 88-89, 102-103)
-  environment:  {fmu: ../../generated/teleop/teleop_environment_smooth.fmu,
+  environment:  {fmu: ../../generated/teleop/fmi2/teleop_environment_smooth.fmu,
                  parameters: {M0: 0.5, M1: 0.3, omega_M: 3.0, B1: 8.0, omega_B: 5.0,
                               K0: 1100.0, K1: 400.0, omega_K: 11.0}}
 connections:

@@ -27,15 +27,15 @@ step: 0.001
 stop_time: 20.0
 loop_iterations: 10
 components:
-  operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+  operator:     {fmu: ../../generated/teleop/fmi2/teleop_operator_sine.fmu,
                  parameters: {amplitude: 5.0, frequency: 0.5}}
-  master:       {fmu: ../../generated/teleop/teleop_master_force_design.fmu}
-  controller:   {fmu: ../../generated/teleop/teleop_param_tv_slave.fmu,
+  master:       {fmu: ../../generated/teleop/fmi2/teleop_master_force_design.fmu}
+  controller:   {fmu: ../../generated/teleop/fmi2/teleop_param_tv_slave.fmu,
                  parameters: {KD: 100.0,
                               "Gamma_theta[1]": 10000.0, "Gamma_theta[2]": 10000.0, "Gamma_theta[3]": 100000.0,
                               "Gamma_theta[4]": 100000.0, "Gamma_theta[5]": 30000000.0, "Gamma_theta[6]": 30000000.0}}
-  slave:        {fmu: ../../generated/teleop/teleop_slave_ft.fmu}
-  environment:  {fmu: ../../generated/teleop/teleop_environment_smooth.fmu}
+  slave:        {fmu: ../../generated/teleop/fmi2/teleop_slave_ft.fmu}
+  environment:  {fmu: ../../generated/teleop/fmi2/teleop_environment_smooth.fmu}
 connections:
   - ["operator.F_h_star", "master.F_h_star"]
   - ["environment.F_e", "master.F_e"]

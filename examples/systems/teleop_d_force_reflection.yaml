@@ -26,22 +26,22 @@ description: >-
 step: 0.001
 stop_time: 5.0
 components:
-  operator:     {fmu: ../../generated/teleop/teleop_operator_step.fmu,
+  operator:     {fmu: ../../generated/teleop/fmi2/teleop_operator_step.fmu,
                  parameters: {amplitude: 5.0, t_start: 0.01, M_h: 0.3, B_h: 10.0, K_h: 100.0}}
-  master:       {fmu: ../../generated/teleop/teleop_master.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
+  master:       {fmu: ../../generated/teleop/fmi2/teleop_master.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
   # tau_m = -C2 F_e(t - T) with C2 = K_f = 1 (the four-channel law with every other gain zero)
-  feedback:  {fmu: ../../generated/teleop/teleop_four_channel.fmu,
+  feedback:  {fmu: ../../generated/teleop/fmi2/teleop_four_channel.fmu,
                  parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 0.0, Kx_s: 0.0, C1_a: 0.0, C1_v: 0.0, C1_x: 0.0,
                               C2: 1.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
   # forward: x_m, v_m; backward: F_e (signal 2 unused); T = 0.1 s each way
-  channel:      {fmu: ../../generated/teleop/channel_delay.fmu, parameters: {delay: 0.1}}
+  channel:      {fmu: ../../generated/teleop/fmi2/channel_delay.fmu, parameters: {delay: 0.1}}
   # tau_s = Kd (v_m(t - T) - v_s) + Kp (x_m(t - T) - x_s): C_s = C_1 = Kd + Kp/s, every other gain zero
-  tracker:   {fmu: ../../generated/teleop/teleop_four_channel.fmu,
+  tracker:   {fmu: ../../generated/teleop/fmi2/teleop_four_channel.fmu,
                  parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 50.0, Kx_s: 500.0, C1_a: 0.0, C1_v: 50.0, C1_x: 500.0,
                               C2: 0.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
-  slave:        {fmu: ../../generated/teleop/teleop_slave.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
+  slave:        {fmu: ../../generated/teleop/fmi2/teleop_slave.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
   # stiff wall in permanent (bilateral) contact: F_e = B_e v_s + K_e x_s
-  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu,
+  environment:  {fmu: ../../generated/teleop/fmi2/teleop_environment_constant.fmu,
                  parameters: {M0: 0.0, B0: 20.0, K0: 1000.0, x_wall: 0.0}}
 connections:
   - ["master.x_m", "operator.x_m"]

@@ -37,17 +37,17 @@ description: >-
 step: 0.001
 stop_time: 10.0
 components:
-  operator:     {fmu: ../../generated/teleop/teleop_operator_step.fmu,
+  operator:     {fmu: ../../generated/teleop/fmi2/teleop_operator_step.fmu,
                  parameters: {amplitude: 5.0, t_start: 0.01, M_h: 0.3, B_h: 10.0, K_h: 100.0}}
-  master:       {fmu: ../../generated/teleop/teleop_master.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
-  feedback:  {fmu: ../../generated/teleop/teleop_four_channel.fmu,
+  master:       {fmu: ../../generated/teleop/fmi2/teleop_master.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
+  feedback:  {fmu: ../../generated/teleop/fmi2/teleop_four_channel.fmu,
                  parameters: {Kv_m: 0.0, Kx_m: 0.0, Kv_s: 0.0, Kx_s: 0.0, C1_a: 0.0, C1_v: 0.0, C1_x: 0.0,
                               C2: 1.0, C3: 0.0, C4_a: 0.0, C4_v: 0.0, C4_x: 0.0}}
-  channel:      {fmu: ../../generated/teleop/channel_wave_strict.fmu, parameters: {delay: 0.1, b: 50.0}}
-  tracker:   {fmu: ../../generated/teleop/teleop_wave_slave_pd.fmu,
+  channel:      {fmu: ../../generated/teleop/fmi2/channel_wave_strict.fmu, parameters: {delay: 0.1, b: 50.0}}
+  tracker:   {fmu: ../../generated/teleop/fmi2/teleop_wave_slave_pd.fmu,
                  parameters: {b: 50.0, Kd: 50.0, Kp: 500.0, x_c0: 0.0}}
-  slave:        {fmu: ../../generated/teleop/teleop_slave.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
-  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu,
+  slave:        {fmu: ../../generated/teleop/fmi2/teleop_slave.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
+  environment:  {fmu: ../../generated/teleop/fmi2/teleop_environment_constant.fmu,
                  parameters: {M0: 0.0, B0: 20.0, K0: 1000.0, x_wall: 0.0}}
 connections:
   - ["master.x_m", "operator.x_m"]

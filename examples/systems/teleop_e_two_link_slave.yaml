@@ -18,17 +18,17 @@ description: >-
 step: 0.001
 stop_time: 10.0
 components:
-  operator1:   {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+  operator1:   {fmu: ../../generated/teleop/fmi2/teleop_operator_sine.fmu,
                 parameters: {amplitude: 40.0, frequency: 0.3}}
-  operator2:   {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+  operator2:   {fmu: ../../generated/teleop/fmi2/teleop_operator_sine.fmu,
                 parameters: {amplitude: 30.0, frequency: 0.5}}
-  master1:     {fmu: ../../generated/teleop/teleop_master.fmu}
-  master2:     {fmu: ../../generated/teleop/teleop_master.fmu}
+  master1:     {fmu: ../../generated/teleop/fmi2/teleop_master.fmu}
+  master2:     {fmu: ../../generated/teleop/fmi2/teleop_master.fmu}
   # the generated channel carries 2 signals per direction: one channel per derivative order, signal j = joint j;
   # the strict variant (no declared feedthrough, delay >= step) so that e -> channel_a -> controller is no loop
-  channel_x:   {fmu: ../../generated/teleop/channel_delay_strict.fmu, parameters: {delay: 0.1}}
-  channel_v:   {fmu: ../../generated/teleop/channel_delay_strict.fmu, parameters: {delay: 0.1}}
-  channel_a:   {fmu: ../../generated/teleop/channel_delay_strict.fmu, parameters: {delay: 0.1}}
+  channel_x:   {fmu: ../../generated/teleop/fmi2/channel_delay_strict.fmu, parameters: {delay: 0.1}}
+  channel_v:   {fmu: ../../generated/teleop/fmi2/channel_delay_strict.fmu, parameters: {delay: 0.1}}
+  channel_a:   {fmu: ../../generated/teleop/fmi2/channel_delay_strict.fmu, parameters: {delay: 0.1}}
   controller:
     fmu: ../../generated/planar2/fmi2/planar2_slotine_li.fmu
     parameters: {M2: 2.0, "KD[1]": 20.0, "KD[2]": 20.0,

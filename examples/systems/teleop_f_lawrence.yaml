@@ -37,15 +37,15 @@ step: 0.001
 stop_time: 5.0
 loop_iterations: 10
 components:
-  operator:     {fmu: ../../generated/teleop/teleop_operator_sine.fmu,
+  operator:     {fmu: ../../generated/teleop/fmi2/teleop_operator_sine.fmu,
                  parameters: {amplitude: 5.0, frequency: 1.0, M_h: 0.3, B_h: 10.0, K_h: 100.0}}
-  master:       {fmu: ../../generated/teleop/teleop_master_ft.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
-  controller:   {fmu: ../../generated/teleop/teleop_four_channel.fmu,
+  master:       {fmu: ../../generated/teleop/fmi2/teleop_master_ft.fmu, parameters: {M_m: 1.0, B_m: 2.0, K_m: 0.0}}
+  controller:   {fmu: ../../generated/teleop/fmi2/teleop_four_channel.fmu,
                  parameters: {Kv_m: 20.0, Kx_m: 100.0, Kv_s: 50.0, Kx_s: 500.0, C1_a: 2.0, C1_v: 55.0, C1_x: 500.0,
                               C2: 1.0, C3: 1.0, C4_a: -1.0, C4_v: -22.0, C4_x: -100.0,
                               Tf_m: 0.0, Tf_s: 0.0, Tf_1: 0.0, Tf_2: 0.0, Tf_3: 0.0, Tf_4: 0.0}}
-  slave:        {fmu: ../../generated/teleop/teleop_slave_ft.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
-  environment:  {fmu: ../../generated/teleop/teleop_environment_constant.fmu,
+  slave:        {fmu: ../../generated/teleop/fmi2/teleop_slave_ft.fmu, parameters: {M_s: 2.0, B_s: 5.0, K_s: 0.0}}
+  environment:  {fmu: ../../generated/teleop/fmi2/teleop_environment_constant.fmu,
                  parameters: {M0: 0.5, B0: 20.0, K0: 1000.0, x_wall: 0.0}}
 connections:
   - ["master.x_m", "operator.x_m"]

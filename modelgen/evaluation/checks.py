@@ -38,6 +38,7 @@ class CheckResult:
     worst: float
     tolerance: float
     detail: str = ""
+    statement: str = ""  # what the summary prints instead of "worst … (tol …)", when that says it better
 
     @property
     def passed(self) -> bool:
@@ -107,7 +108,13 @@ def run_checks(
             skew_t = max(skew_t, float(np.abs(Nt + Nt.T).max() / max(np.abs(M).max() + np.abs(C).max(), 1e-12)))
     results = [
         CheckResult("D symmetric", sym, 1e-12),
-        CheckResult("D positive definite", 0.0 if min_eig > 0 else np.inf, 0.0, f"smallest eigenvalue {min_eig:.3e}"),
+        CheckResult(
+            "D positive definite",
+            0.0 if min_eig > 0 else np.inf,
+            0.0,
+            f"smallest eigenvalue {min_eig:.3e}",
+            f"smallest eigenvalue of D {min_eig:.4g} {'>' if min_eig > 0 else '<='} 0 over {samples} random states",
+        ),
         CheckResult("Ddot - 2C skew (Eq. 4)", skew, 1e-10),
         CheckResult("D vd + C v + phi = Y theta (Eq. 8)", ident, 1e-10),
         CheckResult("forward(inverse(qdd)) = qdd", inv, 1e-8),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING, Any
 
 import sympy as sp
@@ -72,6 +73,7 @@ def summary_text(
     model: SymbolicModel, checks: list[CheckResult] | None = None, base: BaseParameters | None = None
 ) -> str:
     """Multi-line text summary (see :func:`summary_dict`)."""
+    base = base or base_parameters(model)
     d = summary_dict(model, checks, base)
     lines = [
         f"robot       {d['robot']}  ({d['source']})",
@@ -82,14 +84,9 @@ def summary_text(
     ]
     if model.n <= LATEX_MAX_DOF or len(d["theta"]) <= 12:
         lines.append("theta       " + ", ".join(d["theta"]))
-    lines.append(
-        "theta_b     "
-        + (
-            ", ".join(d["base_parameters"])
-            if len(d["base_parameters"]) <= 12
-            else f"{d['base_parameter_count']} combinations"
-        )
-    )
+    base_text = [_decimal_text(t) for t in base.theta_b]
+    lines.append(f"theta_b     {len(base_text)} base parameters (θ_b = P θ, decimals rounded to 6 digits):")
+    lines += [f"  {k + 1:>4}  {text}" for k, text in enumerate(base_text)]
     if d["time_varying"]:
         lines.append("varying     " + ", ".join(f"{k}: {v['kind']}" for k, v in d["time_varying"].items()))
     if d["actuated"]:
@@ -97,8 +94,18 @@ def summary_text(
     if checks is not None:
         for c in checks:
             mark = "ok  " if c.passed else "FAIL"
-            lines.append(f"check {mark}  {c.name}: worst {c.worst:.2e} (tol {c.tolerance:.0e}) {c.detail}".rstrip())
+            told = c.statement or f"worst {c.worst:.2e} (tol {c.tolerance:.0e}) {c.detail}".rstrip()
+            lines.append(f"check {mark}  {c.name}: {told}")
     return "\n".join(lines)
+
+
+def _decimal_text(expr: sp.Expr) -> str:
+    """``expr`` with its non-integer numbers as decimals of 6 digits (``5929*m_2/250000`` → ``0.023716*m_2``)."""
+    expr = sp.sympify(expr)
+    numbers = [r for r in expr.atoms(sp.Rational) if not r.is_Integer] + list(expr.atoms(sp.Float))
+    swap = {r: sp.Float(f"{float(r):.6g}", 15) for r in numbers}
+    text = str(expr.xreplace(swap))
+    return re.sub(r"(\d+\.\d*?[1-9])0+\b|(\d+)\.0+\b", lambda m: m.group(1) or m.group(2), text)
 
 
 def latex_report(model: SymbolicModel) -> str:
