@@ -60,32 +60,41 @@ def test_results_read_back_exactly(tmp_path):
 
 
 def test_teleop_panels_and_png(tmp_path):
-    """Six panels for the teleoperation columns, one line per matching column, v_s − v_m computed."""
+    """One unit per axis (e in m and v_s − v_m in m/s on two panels), the transparency differences x_s − x_m and
+    F_h − F_e on panels of their own, one line per matching column, the differences computed."""
     r = synthetic([n for n, _ in TELEOP], [u for _, u in TELEOP])
     csv = write_csv(r, tmp_path / "teleop.csv")
     table = load_result(csv)
-    got = {p.key: [c.label for c in p.curves] for p in panels(table)}
-    assert got == {
-        "positions": ["master.x_m", "slave.x_s"],
-        "velocities": ["master.v_m", "slave.v_s"],
-        "forces": ["operator.F_h", "environment.F_e"],
-        "tracking": ["controller.e", "v_s − v_m"],
-        "estimates": ["controller.theta_hat[1]", "controller.theta_hat[2]"],
-        "lyapunov": ["controller.V"],
-    }
+    got = [(p.title, [c.label for c in p.curves]) for p in panels(table)]
+    assert got == [
+        ("positions", ["master.x_m", "slave.x_s"]),
+        ("velocities", ["master.v_m", "slave.v_s"]),
+        ("forces", ["operator.F_h", "environment.F_e"]),
+        ("difference x_s − x_m", ["x_s − x_m"]),
+        ("difference F_h − F_e", ["F_h − F_e"]),
+        ("tracking error [m]", ["controller.e"]),
+        ("tracking error [m/s]", ["v_s − v_m"]),
+        ("parameter estimates", ["controller.theta_hat[1]", "controller.theta_hat[2]"]),
+        ("Lyapunov value V(t)", ["controller.V"]),
+    ]
     fig = figure(table)
-    assert len(fig.axes) == 6
-    assert [len(ax.get_lines()) for ax in fig.axes] == [2, 2, 2, 2, 2, 1]
-    tracking = fig.axes[3].get_lines()[1]
-    # columns 3 (v_s) and 2 (v_m) of the synthetic data: sin 4t + 3 − (sin 3t + 2)
+    assert len(fig.axes) == 9
+    assert [len(ax.get_lines()) for ax in fig.axes] == [2, 2, 2, 1, 1, 1, 1, 2, 1]
     t = r.time
-    np.testing.assert_allclose(tracking.get_ydata(), np.sin(4 * t) + 3 - np.sin(3 * t) - 2, rtol=0, atol=1e-15)
-    assert fig.axes[0].get_ylabel() == "m" and fig.axes[2].get_ylabel() == "N"
+    # synthetic column k is sin((k + 1) t) + k: x_m 0, x_s 1, v_m 2, v_s 3, F_h 4, F_e 5
+    expected = {
+        3: np.sin(2 * t) + 1 - np.sin(t),
+        4: np.sin(5 * t) + 4 - np.sin(6 * t) - 5,
+        6: np.sin(4 * t) + 3 - np.sin(3 * t) - 2,
+    }
+    for axis, y in expected.items():
+        np.testing.assert_allclose(fig.axes[axis].get_lines()[0].get_ydata(), y, rtol=0, atol=1e-15)
+    assert [ax.get_ylabel() for ax in fig.axes[:7]] == ["[m]", "[m/s]", "[N]", "[m]", "[N]", "[m]", "[m/s]"]
 
     png = tmp_path / "teleop.png"
     assert main(["plot", str(csv), "--out", str(png)]) == 0
     # 11 in wide, 0.8 + 2.3 in per panel, 100 dpi
-    assert png_size(png) == (1100, round(100 * (0.8 + 2.3 * 6)))
+    assert png_size(png) == (1100, round(100 * (0.8 + 2.3 * 9)))
 
 
 def test_same_data_same_png_bytes(tmp_path):
@@ -188,3 +197,16 @@ def test_unwritable_output_gives_one_line_and_status_2(tmp_path, capsys):
     assert err.count("\n") == 1 and err.startswith("cosim: error: ") and "--out: expected a writable path" in err
     assert main(["plot", str(csv), "--out", str(tmp_path / "x.jpg")]) == 2
     assert f"{tmp_path / 'x.jpg'}: --out: expected a .png file name, got '.jpg'" in capsys.readouterr().err
+
+
+def test_reference_dashed_in_its_signals_colour_and_log_scale_for_a_decaying_v(tmp_path):
+    """q_d[1] is dashed in q[1]'s colour; a V that falls by more than three decades gets a log axis."""
+    r = synthetic(["plant.q[1]", "trajectory.q_d[1]", "plant.q[2]", "trajectory.q_d[2]", "controller.V"])
+    r.values[:, 4] = np.exp(-10 * r.time)  # falls by e^-20 over the run
+    fig = figure(r)
+    lines = fig.axes[0].get_lines()
+    assert [ln.get_linestyle() for ln in lines] == ["-", "--", "-", "--"]
+    assert lines[0].get_color() == lines[1].get_color() != lines[2].get_color() == lines[3].get_color()
+    assert fig.axes[-1].get_yscale() == "log"
+    r.values[:, 4] = 1.0 + r.time  # does not decay: linear
+    assert figure(r).axes[-1].get_yscale() == "linear"

@@ -18,8 +18,10 @@ estimates      every ``*_hat*`` (theta_hat[k], B_hat_k[k], K_hat_k[k], psi_hat�
 Lyapunov       V
 =============  ====================================================================
 
-A panel is drawn only if one of its signals exists; if no column matches any panel, a single
-panel shows every column.  The PNG carries no software/version metadata, so the same data give
+A panel is drawn only if one of its signals exists, one per unit (an axis never mixes m and rad); the
+differences x_s − x_m and F_h − F_e get panels of their own; a reference (q_d, x_sd, F_h*, …) is dashed in
+the colour of its signal; V is drawn on a log axis when it decays over three decades.  If no column matches
+any panel, a single panel shows every column.  The PNG carries no software/version metadata, so the same data give
 the same bytes (with the same matplotlib and fonts).
 """
 
@@ -101,8 +103,23 @@ def _derived_tracking(series: Series) -> list[Curve]:
     return curves
 
 
+def _derived_differences(series: Series) -> list[Curve]:
+    """x_s − x_m and F_h − F_e: what transparency is about, where the two curves lie on top of each other."""
+    curves = []
+    for a, b in (("x_s", "x_m"), ("F_h", "F_e")):
+        ka, kb = _first(series, a), _first(series, b)
+        if ka is not None and kb is not None:
+            curves.append(
+                Curve(f"{a} − {b}", series.units[ka] or series.units[kb], series.values[:, ka] - series.values[:, kb])
+            )
+    return curves
+
+
 def panels(series: Series) -> list[Panel]:
-    """The panels for the columns of ``series``, in the order of :data:`PANEL_RULES`."""
+    """The panels for the columns of ``series``, in the order of :data:`PANEL_RULES`, one per unit.
+
+    A panel whose signals carry two units (positions in m and rad, e in m and s in m/s) is split, so that each
+    axis has one unit; the transparency differences x_s − x_m and F_h − F_e get their own panels."""
     out: list[Panel] = []
     for key, title, pattern in PANEL_RULES:
         curves = [
@@ -112,8 +129,13 @@ def panels(series: Series) -> list[Panel]:
         ]
         if key == "tracking":
             curves += _derived_tracking(series)
-        if curves:
-            out.append(Panel(key, title, tuple(curves)))
+        units = list(dict.fromkeys(c.unit for c in curves))
+        for unit in units:
+            group = tuple(c for c in curves if c.unit == unit)
+            out.append(Panel(key, title if len(units) == 1 else f"{title} [{unit or '-'}]", group))
+        if key == "forces":
+            for diff in _derived_differences(series):
+                out.append(Panel("difference", f"difference {diff.label}", (diff,)))
     if not out and series.names:
         out.append(
             Panel(
@@ -123,6 +145,47 @@ def panels(series: Series) -> list[Panel]:
             )
         )
     return out
+
+
+_REFERENCE = re.compile(r"^(q_d|qd_d|x_d|x_sd|v_sd|v_md|F_h_star)(\[\d+\])?$")
+_ACTUAL = {"q_d": "q", "qd_d": "qd", "x_d": "x_s", "x_sd": "x_s", "v_sd": "v_s", "v_md": "v_m", "F_h_star": "F_h"}
+
+
+def _styles(panel: Panel) -> list[dict[str, object]]:
+    """Line styles: a reference (q_d, x_sd, F_h*, …) dashed in the colour of the signal it is the reference of;
+    more than ten curves take the 20 colours of tab20."""
+    from matplotlib import colormaps
+
+    names = [c.label for c in panel.curves]
+    palette = colormaps["tab20" if len(names) > 10 else "tab10"].colors
+    colour: dict[str, object] = {}
+    styles = []
+    for name in names:
+        var = variable(name)
+        m = _REFERENCE.match(var)
+        actual = None
+        if m:
+            base = _ACTUAL[m.group(1)] + (m.group(2) or "")
+            actual = next((n for n in names if variable(n) == base), None)
+        if actual is not None and actual in colour:
+            styles.append({"color": colour[actual], "linestyle": "--"})
+            continue
+        c = palette[len(colour) % len(palette)]
+        colour[name] = c
+        if actual is not None:
+            colour[actual] = c
+        styles.append({"color": c, "linestyle": "--" if m else "-"})
+    return styles
+
+
+def _decays_over_decades(y: np.ndarray) -> bool:
+    """True for a positive signal whose late values are 1000 times below its early ones (V, |e|)."""
+    y = np.abs(np.asarray(y, dtype=float))
+    y = y[np.isfinite(y)]
+    if y.size < 10 or np.any(y <= 0):
+        return False
+    head, tail = y[: max(y.size // 10, 1)].max(), y[-max(y.size // 10, 1) :].max()
+    return bool(head > 1e3 * tail)
 
 
 def figure(series: Series, title: str | None = None) -> Figure:
@@ -135,16 +198,18 @@ def figure(series: Series, title: str | None = None) -> Figure:
     axes = fig.subplots(len(chosen), 1, sharex=True, squeeze=False)[:, 0]
     t = np.asarray(series.time, dtype=float)
     for ax, panel in zip(axes, chosen):
-        for curve in panel.curves:
-            ax.plot(t, curve.y, linewidth=1.0, label=curve.label)
-        units = sorted({c.unit for c in panel.curves if c.unit})
-        ax.set_ylabel(", ".join(units) if units else "value")
+        for curve, style in zip(panel.curves, _styles(panel)):
+            ax.plot(t, curve.y, linewidth=1.0, label=curve.label, **style)
+        unit = panel.curves[0].unit
+        ax.set_ylabel(f"[{unit}]" if unit else "value")
         ax.set_title(panel.title, fontsize=10, loc="left")
         ax.grid(True, linewidth=0.4, alpha=0.6)
         peaks = [float(np.nanmax(np.abs(c.y))) for c in panel.curves if np.any(np.isfinite(c.y))]
         nonzero = [p for p in peaks if p > 0]
         if panel.key == "estimates" and nonzero and max(nonzero) > 100 * min(nonzero):
             ax.set_yscale("symlog", linthresh=min(nonzero))  # estimates of very different magnitudes
+        elif panel.key == "lyapunov" and all(_decays_over_decades(c.y) for c in panel.curves):
+            ax.set_yscale("log")  # V decaying over decades
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0), ncols=1 + len(panel.curves) // 8)
     axes[-1].set_xlabel("time [s]")
     if title:

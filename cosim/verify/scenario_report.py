@@ -209,6 +209,10 @@ def run_scenario(path: Path, out: Path, plot: bool = True) -> Outcome:
         from ..analysis.plot import plot_result
 
         title = system.name if system.name == stem else f"{stem}: {system.name}"
+        # the first sentence ("Eq. 70" and "Eqs. 13-15" do not end one)
+        design = re.split(r"(?<!Eq)(?<!Eqs)\.\s", system.description.split(" Claims:")[0], maxsplit=1)[0].strip()
+        if design:  # the scenario and its design, as its description opens
+            title += "\n" + (design if len(design) <= 150 else design[:147] + "…")
         files["png"] = plot_result(result, folder / f"{system.name}.png", title=title)
     outcome = Outcome(stem, path, "ok", "", description, system, result, files)
     outcome.total_time = _time.perf_counter() - start

@@ -17,7 +17,11 @@ def build(
     **options: object,
 ) -> System:
     """A :class:`System` as ``cosim run`` would read it from YAML; ``components[c]["fmu"]`` is relative to
-    ``ctx.fmus`` (e.g. ``teleop/fmi2/teleop_master.fmu``); ``options``: loop_iterations, record, algorithm, …"""
+    ``ctx.fmus`` (e.g. ``teleop/fmi2/teleop_master.fmu``); ``options``: loop_iterations, record, algorithm, …
+
+    A check's stop time is often computed (five periods of a mode): it is rounded to the nearest communication
+    point, as a system file must give it (:func:`cosim.system.whole_steps`)."""
+    stop_time = max(round(stop_time / step), 1) * step
     doc = {"name": name, "step": step, "stop_time": stop_time, "components": components, "connections": connections}
     doc.update(options)
     return parse_system(doc, f"<check {name}>", ctx.fmus)

@@ -11,7 +11,9 @@
 name: teleop_a_adaptive
 description: >-
   1-DOF teleoperation without delay, unknown constant environment, adaptive slave (Eq. 70) and the force design
-  (Eq. 72). Claims: F_h = F_e; V(T) - V(0) = -integral of (K_D + B) s^2; estimates bounded by V(0).
+  (Eq. 72). Claims: F_h = F_e; V(T) - V(0) = -integral of (K_D + B) s^2; estimates bounded by V(0). Masters: the
+  coupling is an algebraic loop (loop_iterations): cosim solves it at every communication point; masters that do
+  not solve loops (FMPy's simulate_ssp, libcosim) diverge on it.
 step: 0.001
 stop_time: 10.0
 loop_iterations: 10

@@ -20,7 +20,9 @@ name: teleop_b_jumping
 description: >-
   1-DOF teleoperation, jumping environment (Eqs. 73-75), per-interval adaptive slave (Eqs. 76-81) and the force
   design (Eq. 72). Claims: F_h = F_e; the controller's active interval is the environment's; V(T) - V(0) =
-  -integral of (K_D + B(t)) s^2 (Eq. 82).
+  -integral of (K_D + B(t)) s^2 (Eq. 82). Masters: the coupling is an algebraic loop (loop_iterations): cosim
+  solves it at every communication point; masters that do not solve loops (FMPy's simulate_ssp, libcosim)
+  diverge on it.
 step: 0.001
 stop_time: 9.0
 loop_iterations: 10

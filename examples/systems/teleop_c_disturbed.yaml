@@ -26,7 +26,8 @@
 name: teleop_c_disturbed
 description: >-
   Design II for time-varying parameters with unknown disturbances (Eq. 90, Theorem 5) on a smooth time-varying
-  environment. Claim: F_h = F_e.
+  environment. Claim: F_h = F_e. Masters: the coupling is an algebraic loop (loop_iterations): cosim solves it
+  at every communication point; masters that do not solve loops (FMPy's simulate_ssp, libcosim) diverge on it.
 step: 0.001
 stop_time: 10.0
 loop_iterations: 10

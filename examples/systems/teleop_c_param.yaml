@@ -22,7 +22,9 @@
 name: teleop_c_param
 description: >-
   Design I for parametrizable variations (Eqs. 95-101, Theorem 6). Claims: F_h = F_e; V(T) - V(0) = -integral of
-  (B(t) + K_D) s^2 (Eq. 99); estimates bounded by V(0).
+  (B(t) + K_D) s^2 (Eq. 99); estimates bounded by V(0). Masters: the coupling is an algebraic loop
+  (loop_iterations): cosim solves it at every communication point; masters that do not solve loops (FMPy's
+  simulate_ssp, libcosim) diverge on it.
 step: 0.001
 stop_time: 20.0
 loop_iterations: 10

@@ -31,7 +31,9 @@
 name: teleop_c_unparam
 description: >-
   Design II for unparametrizable variations (Eqs. 102-108, Theorem 7) with switching sigma-modification. Claims:
-  F_h = F_e; sigma_theta, sigma_psi zero inside their balls (Eqs. 107-108).
+  F_h = F_e; sigma_theta, sigma_psi zero inside their balls (Eqs. 107-108). Masters: the coupling is an
+  algebraic loop (loop_iterations): cosim solves it at every communication point; masters that do not solve
+  loops (FMPy's simulate_ssp, libcosim) diverge on it.
 step: 0.001
 stop_time: 10.0
 loop_iterations: 10

@@ -32,7 +32,9 @@
 name: teleop_f_lawrence
 description: >-
   Lawrence's transparent four-channel teleoperator (Eqs. 58-59, ERRATA), no delay. Claims: Z_t = Z_e at the
-  operator's frequency (Eq. 63); F_h = F_e; v_s = v_m.
+  operator's frequency (Eq. 63); F_h = F_e; v_s = v_m. Masters: the coupling is an algebraic loop
+  (loop_iterations): cosim solves it at every communication point; masters that do not solve loops (FMPy's
+  simulate_ssp, libcosim) diverge on it.
 step: 0.001
 stop_time: 5.0
 loop_iterations: 10

@@ -134,9 +134,10 @@ def controller_component(models: RobotModels, law: str, structure: str = "eq27")
     inputs = b.inputs
     for i in range(n):
         b.output(f"tau[{i + 1}]", _joint_units(robot, i)[3], f"joint torque u_{i + 1}", depends_on=inputs)
-    for label, text in (("e", "tracking error e = q - q_d"), ("s", "s = de/dt + Lambda e (Eq. 7)")):
+    for label, unit_index, text in (("e", 0, "tracking error e = q - q_d"), ("s", 1, "s = de/dt + Lambda e (Eq. 7)")):
         for i in range(n):
-            b.output(f"{label}[{i + 1}]", "", f"{text}, joint {i + 1}", depends_on=inputs)
+            unit = _joint_units(robot, i)[unit_index]
+            b.output(f"{label}[{i + 1}]", unit, f"{text}, joint {i + 1}", depends_on=inputs)
     if adaptive:
         for k in range(r):
             b.output(f"theta_hat[{k + 1}]", "", f"estimate of theta_{k + 1} = {theta_def[k]}", group="x")
