@@ -28,6 +28,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from conftest import EXAMPLES
 
 import modelgen
 
@@ -399,3 +400,22 @@ def test_injection_markers_would_be_detected(name: str) -> None:
     text = (BAD_DIR / name).read_text(encoding="utf-8")
     for marker in INJECTION_MARKERS[name]:
         assert marker in text
+
+
+@pytest.mark.parametrize("name,component", [("solver_step", "planar2_plant"), ("V", "planar2_pd")])
+def test_a_parameter_named_like_a_generated_variable(tmp_path, capsys, name: str, component: str) -> None:
+    """A robot parameter named like a variable the FMUs declare themselves (the plant's solver_step, the
+    controllers' output V) is one line naming the file and the clash, exit 2, nothing written — not an FMU
+    that fails fmpy validate."""
+    import re
+
+    from modelgen.cli import main
+
+    text = (EXAMPLES / "planar2.yaml").read_text()
+    robot = tmp_path / "planar2.yaml"
+    robot.write_text(re.sub(r"\bM1\b", name, text))
+    out = tmp_path / "out"
+    assert main(["generate", str(robot), "--out", str(out), "--fmi", "2", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{robot}: {component}.{name}: expected a parameter name" in err, err
+    assert not out.exists() and list(tmp_path.iterdir()) == [robot]

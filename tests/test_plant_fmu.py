@@ -130,6 +130,23 @@ def test_nan_input_and_wrong_calls_are_errors_not_crashes(fmus, version):
     plant.close()
 
 
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_rejected_set_changes_nothing_and_a_nan_time_is_refused(fmus, version):
+    """SetReal/SetFloat64 of (tau[1] = 5, tau[2] = NaN) is an error and leaves tau[1] as it was (0); doStep at a
+    NaN communication point is an error (|NaN − t| > tol is false: it was accepted and the time became NaN)."""
+    plant = Plant(fmus["planar2", version])
+    plant.set({"tau[1]": 1.5})
+    with pytest.raises(FMICallException) as err:
+        plant.set({"tau[1]": 5.0, "tau[2]": float("nan")})
+    assert err.value.status == 3
+    assert plant.get(["tau[1]", "tau[2]"]).tolist() == [1.5, 0.0]
+    with pytest.raises(FMICallException) as err:
+        plant.fmu.doStep(currentCommunicationPoint=float("nan"), communicationStepSize=1e-3)
+    assert err.value.status == 3
+    plant.step(1e-3)  # still at t = 0: the refused calls changed nothing
+    plant.close()
+
+
 def test_parameters_change_the_dynamics(fmus):
     """A heavier forearm (M2 = 2 kg) falls differently; solve_ivp with the same override agrees."""
     n = 2

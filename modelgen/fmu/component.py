@@ -20,6 +20,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from ..emit.c_expr import literal
+from ..errors import RobotSpecError
 from ..package import environment
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*(\[[0-9]+\])?$")
@@ -199,12 +200,25 @@ class ComponentBuilder:
         self._members[key] = Member(group, name, size, comment)
 
     # -- variables ---------------------------------------------------------------------------------
+    def _declare(self, variable: Variable) -> None:
+        """Add ``variable``; a second variable of the same name (a robot parameter named like one the FMU declares
+        itself: ``solver_step``, ``m``, ``V`` …) is a one-line error naming the robot file, not an invalid FMU."""
+        clash = next((v for v in self.variables if v.name == variable.name), None)
+        if clash is not None:
+            raise RobotSpecError(
+                self.source or self.model_identifier,
+                f"{self.model_identifier}.{variable.name}",
+                "a parameter name the generated FMU does not use itself (rename the robot's parameter)",
+                f"two variables {variable.name!r}: {clash.description!r} and {variable.description!r}",
+            )
+        self.variables.append(variable)
+
     def parameter(
         self, name: str, start: float, unit: str = "", description: str = "", member: str | None = None
     ) -> None:
         """A fixed parameter (settable before initialization ends), start value ``start``."""
         field_ = self._place("p", name, member)
-        self.variables.append(
+        self._declare(
             Variable(name, field_, "parameter", "fixed", float(start), "exact", unit, description or name)
         )
 
@@ -225,7 +239,7 @@ class ComponentBuilder:
     def input(self, name: str, unit: str = "", description: str = "", member: str | None = None) -> None:
         """A continuous input, start 0."""
         field_ = self._place("u", name, member)
-        self.variables.append(Variable(name, field_, "input", "continuous", 0.0, None, unit, description))
+        self._declare(Variable(name, field_, "input", "continuous", 0.0, None, unit, description))
 
     def output(
         self,
@@ -238,14 +252,14 @@ class ComponentBuilder:
     ) -> None:
         """A continuous output depending directly on the inputs ``depends_on`` (ModelStructure)."""
         field_ = self._place(group, name, member)
-        self.variables.append(
+        self._declare(
             Variable(name, field_, "output", "continuous", None, None, unit, description, tuple(depends_on))
         )
 
     def local(self, name: str, description: str = "", member: str | None = None, group: str = "x") -> None:
         """A local variable (shown, not connectable), in the state struct unless ``group`` says otherwise."""
         field_ = self._place(group, name, member)
-        self.variables.append(Variable(name, field_, "local", "continuous", None, None, "", description))
+        self._declare(Variable(name, field_, "local", "continuous", None, None, "", description))
 
     @property
     def inputs(self) -> tuple[str, ...]:

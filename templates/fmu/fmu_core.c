@@ -269,6 +269,7 @@ FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n,
         fmu_log(instance, FMU_ERROR, "logStatusError", "SetReal: NULL array");
         return FMU_ERROR;
     }
+    /* every value is checked before any is applied: a rejected call changes nothing */
     for (i = 0; i < n; i++) {
         const FmuRealVariable *var = find_real(instance, vr[i], "SetReal");
         int settable;
@@ -291,11 +292,14 @@ FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n,
             return FMU_ERROR;
         }
         if (!isfinite(value[i])) {
-            fmu_log(instance, FMU_ERROR, "logStatusError", "SetReal: variable '%s' (vr %u) set to a non-finite value",
+            fmu_log(instance, FMU_ERROR, "logStatusError",
+                    "SetReal: variable '%s' (vr %u) set to a non-finite value (nothing of this call applied)",
                     var->name, var->vr);
             return FMU_ERROR;
         }
-        *real_slot(instance, var) = value[i];
+    }
+    for (i = 0; i < n; i++) {
+        *real_slot(instance, find_real(instance, vr[i], "SetReal")) = value[i];
         instance->inputs_changed = 1;
     }
     return FMU_OK;
@@ -310,7 +314,7 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
         fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: communication step %g must be positive", step);
         return FMU_ERROR;
     }
-    if (fabs(current_time - instance->time) > 1e-9 * (1.0 + fabs(instance->time))) {
+    if (!(fabs(current_time - instance->time) <= 1e-9 * (1.0 + fabs(instance->time)))) { /* NaN fails too */
         fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: current time %.17g differs from the FMU's time %.17g",
                 current_time, instance->time);
         return FMU_ERROR;
