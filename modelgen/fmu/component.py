@@ -218,9 +218,7 @@ class ComponentBuilder:
     ) -> None:
         """A fixed parameter (settable before initialization ends), start value ``start``."""
         field_ = self._place("p", name, member)
-        self._declare(
-            Variable(name, field_, "parameter", "fixed", float(start), "exact", unit, description or name)
-        )
+        self._declare(Variable(name, field_, "parameter", "fixed", float(start), "exact", unit, description or name))
 
     def parameters(
         self,
@@ -252,9 +250,7 @@ class ComponentBuilder:
     ) -> None:
         """A continuous output depending directly on the inputs ``depends_on`` (ModelStructure)."""
         field_ = self._place(group, name, member)
-        self._declare(
-            Variable(name, field_, "output", "continuous", None, None, unit, description, tuple(depends_on))
-        )
+        self._declare(Variable(name, field_, "output", "continuous", None, None, unit, description, tuple(depends_on)))
 
     def local(self, name: str, description: str = "", member: str | None = None, group: str = "x") -> None:
         """A local variable (shown, not connectable), in the state struct unless ``group`` says otherwise."""
