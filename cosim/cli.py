@@ -238,6 +238,7 @@ def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, 
             value = text
         pairs.append((f"--set {item}", key, value))
     out: dict[str, dict[str, float]] = {}
+    variables: dict[str, dict] = {}  # per component, its FMU's variables (one read of its model description)
     for where, key, value in pairs:
         comp, dot, name = key.strip().partition(".")
         if not dot or not name or comp not in system.components:  # type: ignore[attr-defined]
@@ -245,7 +246,9 @@ def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, 
             raise SystemError_(args.system, where, f"COMP.NAME=VALUE with COMP one of {known}", repr(key))
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise SystemError_(args.system, where, "a finite number", repr(value))
-        variable = _variables(system.components[comp].fmu).get(name)  # type: ignore[attr-defined]
+        if comp not in variables:
+            variables[comp] = _variables(system.components[comp].fmu)  # type: ignore[attr-defined]
+        variable = variables[comp].get(name)
         if variable is None or variable.causality not in ("parameter", "input") or variable.variability == "constant":
             raise SystemError_(args.system, where, f"a parameter or input of the FMU of {comp}", repr(name))
         out.setdefault(comp, {})[name] = float(value)

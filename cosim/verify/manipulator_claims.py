@@ -5,6 +5,7 @@ draft
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -358,6 +359,27 @@ def settling_why(tau: float) -> str:
         f"what may be left of the transient (the ranges of e over the last two {tau:g}-s windows, decaying "
         "geometrically); at rest the sampled loop has the continuous equilibrium"
     )
+
+
+def settled_checks(
+    prefix: str, claim: Callable[[int], str], run: Run, predicted: np.ndarray, tau: float, figure: str
+) -> list[Check]:
+    """One check per joint: e_i(T) of ``run`` against the equilibrium ``predicted``, within what may be left of
+    the transient (:func:`settled` over windows of ``tau``); ``claim(i)`` is the claim of joint i (0-based)."""
+    e_end, left = settled(run.t, run.e, tau)
+    return [
+        close(
+            f"{prefix}.e{i + 1}",
+            claim(i),
+            float(e_end[i]),
+            float(predicted[i]),
+            float(left[i]),
+            settling_why(tau),
+            unit="rad",
+            figure=figure,
+        )
+        for i in range(N_JOINTS)
+    ]
 
 
 def newton(residual, x0: np.ndarray, tol: float = 1e-13, iterations: int = 60) -> np.ndarray:
@@ -1525,23 +1547,13 @@ def unmodeled_checks(ctx: Context) -> list[Check]:
     for sigma0 in (0.05, 0.1):
         fixed = still.with_(controller={**still.controller, "sigma0": sigma0, "M_bound": 1e-9})  # σ ≡ σ0
         r = run_loop(ctx, fixed)
-        e_end, left = settled(r.t, r.e, 2.0)
         e_pred, _ = leakage_equilibrium(fixed, sigma0, float(r.m[-1]))
         fixed_runs.append((sigma0, r, e_pred))
-        for i in range(N_JOINTS):
-            checks.append(
-                close(
-                    f"{name}.fixed_sigma0_{sigma0:g}.e{i + 1}",
-                    f"fixed σ0 = {sigma0:g} (Eq. 40, M → 0): no asymptotic tracking; e settles at the equilibrium "
-                    "φ(q) = Yθ̂ − (K_D + m2² + m3φ3/s)Λe, θ̂ = −YᵀΛe/σ0 (m3 the run's ‖u‖∞)",
-                    float(e_end[i]),
-                    float(e_pred[i]),
-                    float(left[i]),
-                    settling_why(2.0),
-                    unit="rad",
-                    figure=figure_name,
-                )
-            )
+        claim = (
+            f"fixed σ0 = {sigma0:g} (Eq. 40, M → 0): no asymptotic tracking; e settles at the equilibrium "
+            "φ(q) = Yθ̂ − (K_D + m2² + m3φ3/s)Λe, θ̂ = −YᵀΛe/σ0 (m3 the run's ‖u‖∞)"
+        )
+        checks += settled_checks(f"{name}.fixed_sigma0_{sigma0:g}", lambda _i, c=claim: c, r, e_pred, 2.0, figure_name)
     used = [*sweep, clean, switching, *(r for _, r, _ in fixed_runs)]
     checks.append(
         at_most(
@@ -1807,21 +1819,10 @@ def pd_checks(ctx: Context) -> list[Check]:
         run = run_loop(ctx, loop)
         compensation = model if loop.law == "pd_gravity" else None
         predicted = pd_equilibrium(plant, compensation) if plant.g or compensation is not None else np.zeros(2)
-        e_end, left = settled(run.t, run.e, 1.0)
         shown.append((label, run, predicted))
-        for i in range(N_JOINTS):
-            checks.append(
-                close(
-                    f"{name}.{label}.e{i + 1}",
-                    f"{claim}: e{i + 1}(T) at rest",
-                    float(e_end[i]),
-                    float(predicted[i]),
-                    float(left[i]),
-                    settling_why(1.0),
-                    unit="rad",
-                    figure=figure_name,
-                )
-            )
+        checks += settled_checks(
+            f"{name}.{label}", lambda i, c=claim: f"{c}: e{i + 1}(T) at rest", run, predicted, 1.0, figure_name
+        )
     if figure_path is not None:
         fig, ax = figure_axes(1, 2, (12, 4.5))
         for i in range(N_JOINTS):
@@ -1935,20 +1936,14 @@ def inverse_dynamics_checks(ctx: Context) -> list[Check]:
     )
     still = run_loop(ctx, inverse_dynamics_loop(UNLOADED, set_point(SET_POINT), SET_POINT_Q0, 6.0))
     predicted = inverse_dynamics_equilibrium(UNLOADED)
-    e_end, left = settled(still.t, still.e, 1.0)
-    for i in range(N_JOINTS):
-        checks.append(
-            close(
-                f"{name}.wrong_model_set_point.e{i + 1}",
-                f"counter-example at a set point: e settles at −χ0⁻¹M̂⁻¹(φ − φ̂), not 0: e{i + 1}(T)",
-                float(e_end[i]),
-                float(predicted[i]),
-                float(left[i]),
-                settling_why(1.0),
-                unit="rad",
-                figure=figure_name,
-            )
-        )
+    checks += settled_checks(
+        f"{name}.wrong_model_set_point",
+        lambda i: f"counter-example at a set point: e settles at −χ0⁻¹M̂⁻¹(φ − φ̂), not 0: e{i + 1}(T)",
+        still,
+        predicted,
+        1.0,
+        figure_name,
+    )
     if figure_path is not None:
         _inverse_dynamics_figure(figure_path, matched, mismatched, still, predicted)
     return checks

@@ -53,7 +53,7 @@ def christoffel_forms(model: SymbolicModel) -> ChristoffelForms:
                 for p, d in enumerate(pair_coefficients(V[j], W[j], V[k], W[k])):
                     if not d.is_zero():
                         coeffs[p][(j, k)] = Dual(tape.leaf(d.value), tuple(tape.leaf(g) for g in d.grad))
-        G = model._coordinates
+        G = model.coordinates
         Dl += coeffs if G.identity else [G.pairs(c) for c in coeffs]  # mimic joints (:mod:`.reduction`)
         phil.append([-x for x in tape.grad(link.height)])
         phil += [[-x for x in tape.grad(g)] for g in link.gravity]

@@ -51,7 +51,6 @@ class SymbolicModel:
     phi_compact: sp.Matrix
     geometry_symbols: tuple[sp.Symbol, ...]
     links: list[LinkKinematics] = field(default_factory=list, repr=False)
-    coordinates: CoordinateMap | None = field(default=None, repr=False)  # G of the mimic joints
     lumped_theta: tuple[sp.Expr, ...] | None = None
     lumped_Y: sp.Matrix | None = None
     timings: dict[str, float] = field(default_factory=dict)
@@ -181,14 +180,14 @@ class SymbolicModel:
     @cached_property
     def bias_compact(self) -> sp.Matrix:
         """h = C(q, q̇) q̇ + φ(q) by recursive Newton–Euler (:mod:`modelgen.rnea`), in tape symbols."""
-        G = self._coordinates
+        G = self.coordinates
         tau = rnea(self.links, self.tape, G.expand(self.qd), [sp.Integer(0)] * G.joints, self.theta_std)
         return sp.Matrix(tau if G.identity else [self.tape.leaf(x) for x in G.vector(tau)])
 
     @cached_property
     def inverse_dynamics_compact(self) -> sp.Matrix:
         """τ = D(q) q̈ + C(q, q̇) q̇ + φ(q) by recursive Newton–Euler in O(n), with q̈ in the symbols ``vd``."""
-        G = self._coordinates
+        G = self.coordinates
         tau = rnea(self.links, self.tape, G.expand(self.qd), G.expand(self.vd), self.theta_std)
         return sp.Matrix(tau if G.identity else [self.tape.leaf(x) for x in G.vector(tau)])
 
@@ -199,15 +198,16 @@ class SymbolicModel:
         Equal to :attr:`Y_std_compact` (the Lagrangian/Christoffel construction) but O(n²)
         instead of O(n³); the generated C uses it.
         """
-        G = self._coordinates
+        G = self.coordinates
         Y = slotine_li_regressor(
             self.links, self.tape, G.expand(self.qd), G.expand(self.v), G.expand(self.vd), self.theta_std
         )
         return Y if G.identity else G.rows(Y).applyfunc(self.tape.leaf)
 
-    @property
-    def _coordinates(self) -> CoordinateMap:
-        return self.coordinates if self.coordinates is not None else CoordinateMap.of(self.robot)
+    @cached_property
+    def coordinates(self) -> CoordinateMap:
+        """G of the mimic joints (:mod:`.reduction`): the joints each coordinate moves, with their multipliers."""
+        return CoordinateMap.of(self.robot)
 
 
 def derive(robot: RobotSpec, progress: Callable[[int, int], None] | None = None) -> SymbolicModel:
@@ -277,7 +277,6 @@ def derive(robot: RobotSpec, progress: Callable[[int, int], None] | None = None)
         phi_compact=phi,
         geometry_symbols=geometry,
         links=links,
-        coordinates=coords,
     )
     if robot.regressor == "lumped":
         model.lumped_theta, model.lumped_Y = lump(model)
