@@ -1,4 +1,4 @@
-"""The O(n³) and O(n²) forms the derivation uses agree with the textbook Lagrangian construction.
+"""The recursive forms the derivation uses agree with the textbook Lagrangian construction.
 
 C by link Jacobians (:mod:`modelgen.derivation.coriolis`), φ from the gravity wrenches, h by recursive
 Newton–Euler and Y by its polarised recursion, against the Christoffel symbols of ∂D/∂q, φ = ∂P/∂q and

@@ -6,7 +6,7 @@ c_ijk = ½(∂D_kj/∂q_i + ∂D_ki/∂q_j − ∂D_ij/∂q_k) (ERRATA, after Eq
 regressor column by column, Y_l = D_l v̇ + C_l(q, q̇) v + φ_l (Eq. 8, v ≠ q̇).
 
 This is the textbook route and costs O(n⁴) terms (n³ partials, each a sum over the links), so the
-derivation no longer takes it: :mod:`.coriolis` gives the same C in O(n³) and :mod:`.rnea` the same
+derivation no longer takes it: :mod:`.coriolis` gives the same C in O(n²) and :mod:`.rnea` the same
 Y in O(n²).  It is computed only when asked for — by the lumped parametrization (whose monomials
 of Eq. 10 are read off this Y's closed form) and by the tests, as a second, independent method.
 """

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import sympy as sp
 
 from .kinematics import LinkKinematics
-from .spatial import Vec, cross, inertia_times
+from .spatial import Vec, inertia_times, wrench_to_parent
 from .tape import Tape
 
 
@@ -46,19 +46,31 @@ def _carry_inertia(theta_c: Sequence[sp.Expr], R: list[list[sp.Expr]], p: Sequen
     return [m, *h, shift(0, 0), shift(0, 1), shift(1, 1), shift(0, 2), shift(1, 2), shift(2, 2)]
 
 
-def inertia_matrix(
-    links: Sequence[LinkKinematics], tape: Tape, theta: Sequence[sp.Symbol]
-) -> dict[tuple[int, int], sp.Expr]:
-    """D_jk (j ≤ k, nonzero entries) over all joints, as tape leaves linear in θ (see the module docstring)."""
-    n = len(links)
+def composite_inertias(
+    links: Sequence[LinkKinematics], tape: Tape, params: Sequence[Sequence[sp.Expr]]
+) -> list[list[sp.Expr]]:
+    """M^c_i = M_i + Σ_children X_cᵀ M^c_c X_c for every link, as ten tape leaves each (module docstring).
+
+    ``params[i]`` are the ten parameters of link i's own matrix M_i.  The carry is linear in them, so it
+    applies to any matrix of the same structure (m 1, −[h]×; [h]×, I), e.g. the rate Ṁ of a moving body.
+    """
     leaf = tape.leaf
-    composite: list[list[sp.Expr]] = [list(theta[10 * i : 10 * i + 10]) for i in range(n)]
-    for i in range(n - 1, -1, -1):  # children come after their parents: a subtree is complete here
+    composite = [list(p) for p in params]
+    for i in range(len(links) - 1, -1, -1):  # children come after their parents: a subtree is complete here
         composite[i] = [leaf(x) for x in composite[i]]
         parent = links[i].parent
         if parent >= 0:
             carried = _carry_inertia(composite[i], links[i].rotation, links[i].position)
             composite[parent] = [a + b for a, b in zip(composite[parent], carried, strict=True)]
+    return composite
+
+
+def inertia_matrix(
+    links: Sequence[LinkKinematics], tape: Tape, theta: Sequence[sp.Symbol]
+) -> dict[tuple[int, int], sp.Expr]:
+    """D_jk (j ≤ k, nonzero entries) over all joints, as tape leaves linear in θ (see the module docstring)."""
+    leaf = tape.leaf
+    composite = composite_inertias(links, tape, [theta[10 * i : 10 * i + 10] for i in range(len(links))])
     D: dict[tuple[int, int], sp.Expr] = {}
     for i, link in enumerate(links):
         S = list(link.jacobian_v[i]) + list(link.jacobian_w[i])
@@ -66,11 +78,7 @@ def inertia_matrix(
         D[(i, i)] = leaf(sum((a * b for a, b in zip(S, F)), sp.Integer(0)))
         j = i
         while links[j].parent >= 0:
-            R, p = links[j].rotation, links[j].position
-            f = [R[r][0] * F[0] + R[r][1] * F[1] + R[r][2] * F[2] for r in range(3)]
-            nm = [R[r][0] * F[3] + R[r][1] * F[4] + R[r][2] * F[5] for r in range(3)]
-            pf = cross(p, f)
-            F = [leaf(x) for x in f + [nm[r] + pf[r] for r in range(3)]]
+            F = [leaf(x) for x in wrench_to_parent(links[j].rotation, links[j].position, F, leaf)]
             j = links[j].parent
             Sj = list(links[j].jacobian_v[j]) + list(links[j].jacobian_w[j])
             entry = sum((a * b for a, b in zip(Sj, F)), sp.Integer(0))

@@ -47,7 +47,7 @@ class SymbolicModel:
     theta_std: tuple[sp.Symbol, ...]
     theta_std_values: tuple[sp.Expr, ...]
     D_compact: sp.Matrix
-    C_compact: sp.Matrix  # Christoffel C (Eq. 3) by :mod:`.coriolis`, O(n³)
+    C_compact: sp.Matrix  # Christoffel C (Eq. 3) by :mod:`.coriolis`, O(n·depth)
     phi_compact: sp.Matrix
     geometry_symbols: tuple[sp.Symbol, ...]
     links: list[LinkKinematics] = field(default_factory=list, repr=False)

@@ -7,7 +7,7 @@ I_zz) about the link frame's origin (:func:`standard_parameters`).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TypeVar
 
 import sympy as sp
@@ -15,7 +15,14 @@ import sympy as sp
 from ..spec.robot import Inertial
 
 Vec = list[sp.Expr]
+Rotation = Sequence[Sequence[sp.Expr]]
+Leaf = Callable[[sp.Expr], sp.Expr]
 T = TypeVar("T")
+
+
+def _same(x: sp.Expr) -> sp.Expr:
+    return x
+
 
 STANDARD_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
 
@@ -96,3 +103,33 @@ def force_cross(x: Sequence[sp.Expr], f: Sequence[sp.Expr]) -> Vec:
     b = cross(x[:3], f[:3])
     c = cross(x[3:], f[3:])
     return cross(x[3:], f[:3]) + [b[k] + c[k] for k in range(3)]
+
+
+def twist_to_child(R: Rotation, p: Sequence[sp.Expr], x: Sequence[sp.Expr], leaf: Leaf = _same) -> Vec:
+    """A twist x = (v, ω) of the parent frame in the frame of a child at (R, p): (Rᵀ(v + ω × p), Rᵀω).
+
+    ``leaf`` records the intermediate v + ω × p (e.g. :meth:`~.tape.Tape.leaf`), which all three rows use.
+    """
+    v = x[:3]
+    w = x[3:]
+    wp = cross(w, p)
+    vp = [leaf(v[k] + wp[k]) for k in range(3)]
+    return [R[0][c] * vp[0] + R[1][c] * vp[1] + R[2][c] * vp[2] for c in range(3)] + [
+        R[0][c] * w[0] + R[1][c] * w[1] + R[2][c] * w[2] for c in range(3)
+    ]
+
+
+def wrench_to_parent(R: Rotation, p: Sequence[sp.Expr], F: Sequence[sp.Expr], leaf: Leaf = _same) -> Vec:
+    """A wrench F = (f, n) of a child frame at (R, p) in its parent's frame: (R f, R n + p × R f).
+
+    ``leaf`` records the intermediate R f, which the moment uses again.
+    """
+    f = [leaf(R[r][0] * F[0] + R[r][1] * F[1] + R[r][2] * F[2]) for r in range(3)]
+    n = [R[r][0] * F[3] + R[r][1] * F[4] + R[r][2] * F[5] for r in range(3)]
+    pf = cross(p, f)
+    return f + [n[r] + pf[r] for r in range(3)]
+
+
+def dot(a: Sequence[sp.Expr], b: Sequence[sp.Expr]) -> sp.Expr:
+    """aᵀb, skipping structural zeros."""
+    return sp.Add(*[x * y for x, y in zip(a, b, strict=True) if x != 0 and y != 0])
