@@ -314,3 +314,20 @@ def test_gains_the_law_needs_positive_are_checked(built, law, structure, bad, bo
     with pytest.raises(FMICallException):
         FmuDriver(built[law, structure, 2], bad)
     FmuDriver(built[law, structure, 2], boundary).close()
+
+
+@pytest.mark.parametrize("law", ["slotine_li", "robust_sigma"])
+def test_theta_star_output_is_eq10_at_the_parameters_set(built, law):
+    """θ* (the reference of V and the true value a figure dots under θ̂) is Eq. (10)'s θ at the controller's own
+    parameter values, set here off their defaults: M1 lc1², M2 l1², M2 lc2², M2 l1 lc2, I1, I2, M1 lc1 g, …"""
+    p = {"M1": 1.7, "M2": 0.8, "l1": 0.9, "lc1": 0.4, "lc2": 0.35, "I1": 0.12, "I2": 0.2, "g": 9.7}
+    ctl = FmuDriver(built[law, "eq27", 2], p)
+    ctl.set({f"q[{i}]": 0.1 * i for i in (1, 2)})
+    got = np.array(ctl.get([f"theta_star[{k}]" for k in range(1, 10)]))
+    ctl.step(1e-3)
+    after = np.array(ctl.get([f"theta_star[{k}]" for k in range(1, 10)]))
+    ctl.close()
+    M1, M2, l1, lc1, lc2, I1, I2, g = (p[k] for k in ("M1", "M2", "l1", "lc1", "lc2", "I1", "I2", "g"))
+    eq10 = [M1 * lc1**2, M2 * l1**2, M2 * lc2**2, M2 * l1 * lc2, I1, I2, M1 * lc1 * g, M2 * l1 * g, M2 * lc2 * g]
+    np.testing.assert_allclose(got, eq10, rtol=1e-15)
+    np.testing.assert_array_equal(after, got)  # constant parameters: a constant θ*

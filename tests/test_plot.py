@@ -210,3 +210,33 @@ def test_reference_dashed_in_its_signals_colour_and_log_scale_for_a_decaying_v(t
     assert fig.axes[-1].get_yscale() == "log"
     r.values[:, 4] = 1.0 + r.time  # does not decay: linear
     assert figure(r).axes[-1].get_yscale() == "linear"
+
+
+def test_true_values_dotted_under_their_estimates_and_jumps_marked():
+    """A truth (given, or a recorded X_star[k]) is dotted in its estimate's colour in the estimates panel, with the
+    value given (a number is held over the run); every panel marks the parameter jumps at their times."""
+    r = synthetic(
+        ["plant.q[1]", "controller.theta_hat[1]", "controller.theta_hat[2]", "controller.theta_star[2]"], n=201
+    )
+    jumps = np.where(r.time < 1.0, 2.0, 3.0)
+    fig = figure(r, truths={"controller.theta_hat[1]": jumps}, events=[0.5, 1.5])
+    estimates = next(ax for ax in fig.axes if ax.get_title(loc="left") == "parameter estimates")
+    lines = {ln.get_label(): ln for ln in estimates.get_lines()}
+    for k in (1, 2):
+        hat, true = lines[f"controller.theta_hat[{k}]"], lines[f"_true controller.theta_hat[{k}]"]
+        assert true.get_linestyle() == ":" and hat.get_linestyle() == "-"
+        assert true.get_color() == hat.get_color() and true.get_zorder() < hat.get_zorder()
+    np.testing.assert_array_equal(lines["_true controller.theta_hat[1]"].get_ydata(), jumps)
+    np.testing.assert_array_equal(lines["_true controller.theta_hat[2]"].get_ydata(), r["controller.theta_star[2]"])
+    for ax in fig.axes:
+        marks = [ln for ln in ax.get_lines() if ln.get_linestyle() == "-."]
+        assert sorted(float(ln.get_xdata()[0]) for ln in marks) == [0.5, 1.5]
+    # a scalar truth is held over the run; no truth, no dotted line
+    fig = figure(r, truths={"controller.theta_hat[1]": 4.0})
+    estimates = next(ax for ax in fig.axes if ax.get_title(loc="left") == "parameter estimates")
+    dotted = [ln for ln in estimates.get_lines() if ln.get_linestyle() == ":" and len(ln.get_xdata())]
+    assert len(dotted) == 2 and set(dotted[0].get_ydata()) == {4.0}
+    legend = [text.get_text() for text in estimates.get_legend().get_texts()]
+    assert legend.count("true value (dotted, estimate's colour)") == 1 and not any("_true" in x for x in legend)
+    bare = synthetic(["controller.theta_hat[1]"])
+    assert all(ln.get_linestyle() == "-" for ln in figure(bare).axes[0].get_lines())

@@ -172,3 +172,26 @@ def test_heavier_environments_converge_with_the_solved_loop(system_file, tmp_pat
         float(np.abs(_cosim_final(doc, tmp_path, h, T, Me=5.0) - ref).max() / np.abs(ref).max()) for h in (5e-4, 2.5e-4)
     ]
     assert errors[1] < 2e-3 and 0.35 < errors[1] / errors[0] < 0.65, errors
+
+
+def test_figure_truths_are_the_slave_and_environment_physics(system_file):
+    """The true θ the report dots under θ̂ (cosim.verify.scenarios.true_parameters) is that of slave + environment,
+    [M_s + M_e, B_s + B_e, K_s + K_e] (Eq. 70's Y = [v̇, v, x_s]), from the two FMUs' parameters; no jumps."""
+    from cosim.verify.scenarios import parameter_jumps, true_parameters, value
+
+    path, doc = system_file
+    doc = {**doc, "stop_time": 0.01}
+    short = path.with_name("teleop_a_short.yaml")
+    short.write_text(yaml.safe_dump(doc, sort_keys=False))
+    system = cosim.load_system(short)
+    result = cosim.run(system)
+    truths = true_parameters(system, result)
+    physics = [
+        value(system, "slave", "M_s") + value(system, "environment", "M0"),
+        value(system, "slave", "B_s") + value(system, "environment", "B0"),
+        value(system, "slave", "K_s") + value(system, "environment", "K0"),
+    ]
+    assert sorted(truths) == [f"controller.theta_hat[{k}]" for k in (1, 2, 3)]
+    for k in (1, 2, 3):
+        np.testing.assert_array_equal(truths[f"controller.theta_hat[{k}]"], physics[k - 1])
+    assert parameter_jumps(system) == []

@@ -195,3 +195,29 @@ def test_cosimulation_converges_to_the_monolithic_reference(built):
     orders = np.log2([errors[0] / errors[1], errors[1] / errors[2]])
     assert errors[-1] < 5e-3, errors
     assert all(0.8 < o < 1.25 for o in orders), (errors, orders)
+
+
+def test_figure_truths_are_the_slave_and_environment_physics(built, shipped):
+    """The true values the report dots under the estimates (cosim.verify.scenarios.true_parameters) are the slave +
+    environment of Eqs. (73–75) — M_s + M0, B_s + B_k[i], K_s + K_k[i], the current θ̂ following the environment's
+    interval — and the jump markers are its switching times."""
+    from cosim.verify.scenarios import parameter_jumps, true_parameters
+
+    result, system = shipped
+    doc = built[0]
+    slave, env = parameters(built, doc, "slave"), parameters(built, doc, "environment")
+    truths = true_parameters(system, result)
+    active = result["environment.active"].round().astype(int)
+    B = np.array([slave["B_s"] + env[f"B_k[{i}]"] for i in (1, 2, 3)])
+    K = np.array([slave["K_s"] + env[f"K_k[{i}]"] for i in (1, 2, 3)])
+    estimates = [n for n in result.names if "_hat" in n]
+    assert sorted(truths) == sorted(estimates) and "controller.theta_hat[2]" in estimates
+    expected = {1: np.full(len(active), slave["M_s"] + env["M0"]), 2: B[active - 1], 3: K[active - 1]}
+    for k, truth in expected.items():
+        if f"controller.theta_hat[{k}]" in truths:
+            np.testing.assert_array_equal(truths[f"controller.theta_hat[{k}]"], truth)
+    assert len(set(active)) == 3  # all three intervals are in the run
+    for i in (1, 2, 3):
+        if f"controller.B_hat_k[{i}]" in result.names:
+            np.testing.assert_array_equal(truths[f"controller.B_hat_k[{i}]"], B[i - 1])
+    assert parameter_jumps(system) == [env["t_k[1]"], env["t_k[2]"]] == [3.0, 6.0]

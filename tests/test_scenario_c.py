@@ -259,3 +259,24 @@ def test_design_i_param_tv_errors_go_to_zero(fmus):
     assert ms_e < 1e-10 and ms_de < 1e-8, (ms_e, ms_de)
     th = np.array([r[f"controller.theta_hat0[{j}]"] for j in range(1, 7)])
     assert np.isfinite(th).all() and np.abs(th).max() < 2000.0
+
+
+@pytest.mark.parametrize("system", ["param", "unparam"])
+def test_figure_truths_are_the_environment_of_eq_83(fmus, system):
+    """The true θ_0 and ψ_0 the report dots under the estimates (cosim.verify.scenarios.true_parameters):
+    θ_0 = [M_s + M0, M1, B_s + B0, B1, K_s + K0, K1] of the smooth environment (Eq. 83) and ψ_0 = M1 (its Ṁ term),
+    from the slave and environment FMUs' parameters."""
+    from cosim.verify.scenarios import true_parameters
+
+    r, doc, sys_ = run(fmus, system)
+    env, slave = parameters(fmus, doc, "environment"), parameters(fmus, doc, "slave")
+    theta0 = [slave["M_s"] + env["M0"], env["M1"], slave["B_s"] + env["B0"], env["B1"], slave["K_s"] + env["K0"]]
+    theta0.append(env["K1"])
+    truths = true_parameters(sys_, r)
+    if system == "param":  # Design I's environment is exactly parametrized: its θ_0 is the truth
+        for j in range(1, 7):
+            np.testing.assert_array_equal(truths[f"controller.theta_hat0[{j}]"], theta0[j - 1])
+        np.testing.assert_array_equal(truths["controller.psi_hat0"], env["M1"])
+    else:  # Design II: the environment's frequencies are not the controller's, no θ_0 is true, none is drawn
+        assert env["omega_M"] != parameters(fmus, doc, "controller")["omega_M"]
+        assert not any("_hat0" in name for name in truths)

@@ -20,7 +20,10 @@ Lyapunov       V
 
 A panel is drawn only if one of its signals exists, one per unit (an axis never mixes m and rad); the
 differences x_s − x_m and F_h − F_e get panels of their own; a reference (q_d, x_sd, F_h*, …) is dashed in
-the colour of its signal; V is drawn on a log axis when it decays over three decades.  If no column matches
+the colour of its signal; a true parameter value is dotted in the colour of its estimate (``truths``: recorded
+``X_star[k]`` columns under ``X_hat[k]``, and whatever the caller knows, e.g. :func:`cosim.verify.scenarios.
+true_parameters`); parameter jumps (``events``) are grey vertical lines in every panel; V is drawn on a log axis
+when it decays over three decades.  If no column matches
 any panel, a single panel shows every column.  The PNG carries no software/version metadata, so the same data give
 the same bytes (with the same matplotlib and fonts).
 """
@@ -28,6 +31,7 @@ the same bytes (with the same matplotlib and fonts).
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -52,11 +56,12 @@ class Series(Protocol):
 
 @dataclass(frozen=True)
 class Curve:
-    """One line of a panel."""
+    """One line of a panel; ``truth_of`` names the estimate whose true value it is (drawn dotted)."""
 
     label: str
     unit: str
     y: np.ndarray
+    truth_of: str | None = None
 
 
 @dataclass(frozen=True)
@@ -115,11 +120,39 @@ def _derived_differences(series: Series) -> list[Curve]:
     return curves
 
 
-def panels(series: Series) -> list[Panel]:
+_STAR = re.compile(rf"^(\w+)_star{_INDEX}$")
+
+
+def recorded_truths(series: Series) -> dict[str, np.ndarray]:
+    """``comp.X_star[k]`` columns (e.g. the θ* a manipulator controller is given) keyed by ``comp.X_hat[k]``."""
+    out = {}
+    for k, name in enumerate(series.names):
+        comp, _, var = name.rpartition(".")
+        m = _STAR.match(var)
+        if m:
+            hat = f"{comp}.{m.group(1)}_hat{m.group(2) or ''}" if comp else f"{m.group(1)}_hat{m.group(2) or ''}"
+            if hat in series.names:
+                out[hat] = series.values[:, k]
+    return out
+
+
+def _truth_curves(series: Series, estimates: list[Curve], truths: Mapping[str, np.ndarray | float]) -> list[Curve]:
+    n = len(series.time)
+    return [
+        Curve(f"{c.label} (true)", c.unit, np.broadcast_to(np.asarray(truths[c.label], dtype=float), (n,)), c.label)
+        for c in estimates
+        if c.label in truths
+    ]
+
+
+def panels(series: Series, truths: Mapping[str, np.ndarray | float] | None = None) -> list[Panel]:
     """The panels for the columns of ``series``, in the order of :data:`PANEL_RULES`, one per unit.
 
     A panel whose signals carry two units (positions in m and rad, e in m and s in m/s) is split, so that each
-    axis has one unit; the transparency differences x_s − x_m and F_h − F_e get their own panels."""
+    axis has one unit; the transparency differences x_s − x_m and F_h − F_e get their own panels.  ``truths``
+    maps an estimate's column to its true value (a number or one per sample), drawn with it; recorded
+    ``X_star[k]`` columns are the truths of ``X_hat[k]`` (:func:`recorded_truths`)."""
+    truths = {**recorded_truths(series), **(truths or {})}
     out: list[Panel] = []
     for key, title, pattern in PANEL_RULES:
         curves = [
@@ -129,6 +162,8 @@ def panels(series: Series) -> list[Panel]:
         ]
         if key == "tracking":
             curves += _derived_tracking(series)
+        if key == "estimates":
+            curves += _truth_curves(series, curves, truths)
         units = list(dict.fromkeys(c.unit for c in curves))
         for unit in units:
             group = tuple(c for c in curves if c.unit == unit)
@@ -156,11 +191,15 @@ def _styles(panel: Panel) -> list[dict[str, object]]:
     more than ten curves take the 20 colours of tab20."""
     from matplotlib import colormaps
 
-    names = [c.label for c in panel.curves]
+    names = [c.label for c in panel.curves if c.truth_of is None]
     palette = colormaps["tab20" if len(names) > 10 else "tab10"].colors
     colour: dict[str, object] = {}
     styles = []
-    for name in names:
+    for curve in panel.curves:
+        name = curve.label
+        if curve.truth_of is not None:  # the true value: dotted, in its estimate's colour, under it
+            styles.append({"color": colour.get(curve.truth_of, "0.3"), "linestyle": ":", "linewidth": 1.8, "zorder": 1})
+            continue
         var = variable(name)
         m = _REFERENCE.match(var)
         actual = None
@@ -188,9 +227,17 @@ def _decays_over_decades(y: np.ndarray) -> bool:
     return bool(head > 1e3 * tail)
 
 
-def figure(series: Series, title: str | None = None) -> Figure:
-    """A matplotlib figure (Agg) with one axes per panel, sharing the time axis."""
-    chosen = panels(series)
+def figure(
+    series: Series,
+    title: str | None = None,
+    truths: Mapping[str, np.ndarray | float] | None = None,
+    events: Sequence[float] = (),
+) -> Figure:
+    """A matplotlib figure (Agg) with one axes per panel, sharing the time axis.
+
+    ``truths``: true values of estimates (:func:`panels`); ``events``: times of parameter jumps, marked in every
+    panel."""
+    chosen = panels(series, truths)
     if not chosen:
         raise ValueError("no columns to plot")
     fig = Figure(figsize=(11.0, 0.8 + 2.3 * len(chosen)), dpi=100, layout="constrained")
@@ -199,27 +246,44 @@ def figure(series: Series, title: str | None = None) -> Figure:
     t = np.asarray(series.time, dtype=float)
     for ax, panel in zip(axes, chosen):
         for curve, style in zip(panel.curves, _styles(panel)):
-            ax.plot(t, curve.y, linewidth=1.0, label=curve.label, **style)
+            # a truth is named after its estimate ("_" keeps it out of the legend, which gets one entry for all)
+            label = curve.label if curve.truth_of is None else f"_true {curve.truth_of}"
+            ax.plot(t, curve.y, label=label, **{"linewidth": 1.0, **style})
+        if any(c.truth_of is not None for c in panel.curves):
+            ax.plot([], [], color="0.3", linestyle=":", linewidth=1.8, label="true value (dotted, estimate's colour)")
+        for k, when in enumerate(sorted(events)):
+            ax.axvline(when, color="0.45", linestyle="-.", linewidth=0.9, label="parameter jump" if k == 0 else None)
         unit = panel.curves[0].unit
         ax.set_ylabel(f"[{unit}]" if unit else "value")
         ax.set_title(panel.title, fontsize=10, loc="left")
         ax.grid(True, linewidth=0.4, alpha=0.6)
         peaks = [float(np.nanmax(np.abs(c.y))) for c in panel.curves if np.any(np.isfinite(c.y))]
         nonzero = [p for p in peaks if p > 0]
-        if panel.key == "estimates" and nonzero and max(nonzero) > 100 * min(nonzero):
-            ax.set_yscale("symlog", linthresh=min(nonzero))  # estimates of very different magnitudes
+        if panel.key == "estimates" and nonzero and max(nonzero) > 100 * min(nonzero):  # very different magnitudes
+            lowest = min(float(np.nanmin(c.y)) for c in panel.curves if np.any(np.isfinite(c.y)))
+            if lowest > 0:
+                ax.set_yscale("log")
+            else:
+                ax.set_yscale("symlog", linthresh=min(nonzero))
         elif panel.key == "lyapunov" and all(_decays_over_decades(c.y) for c in panel.curves):
             ax.set_yscale("log")  # V decaying over decades
-        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0), ncols=1 + len(panel.curves) // 8)
+        entries = sum(1 for c in panel.curves if c.truth_of is None) + 1
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0), ncols=1 + entries // 9)
     axes[-1].set_xlabel("time [s]")
     if title:
         fig.suptitle(title, fontsize=11)
     return fig
 
 
-def plot_result(series: Series, out: str | Path, title: str | None = None) -> Path:
-    """Write the figure of ``series`` as a PNG at ``out`` atomically (temporary file, then rename)."""
+def plot_result(
+    series: Series,
+    out: str | Path,
+    title: str | None = None,
+    truths: Mapping[str, np.ndarray | float] | None = None,
+    events: Sequence[float] = (),
+) -> Path:
+    """Write the figure of ``series`` (:func:`figure`) as a PNG at ``out`` atomically (temporary file, then rename)."""
     out = Path(out)
-    fig = figure(series, title)
+    fig = figure(series, title, truths, events)
     atomic_write(out, lambda tmp: fig.savefig(tmp, format="png", metadata={"Software": None}))
     return out

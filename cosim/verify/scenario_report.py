@@ -39,7 +39,7 @@ from ..results import atomic_write, column_of, write_csv, write_npz
 from ..system import System, SystemError_
 from .check import Check
 from .report import CHECK_HEADER, check_row
-from .scenarios import scenario_checks
+from .scenarios import parameter_jumps, scenario_checks, true_parameters
 
 WINDOWS = 10  # Eq. (67) windows per run; "last 10 %" is the last window
 _INDEXED = re.compile(r"^(?P<base>[A-Za-z_]\w*?)(?P<index>\[\d+\])?$")
@@ -213,7 +213,8 @@ def run_scenario(path: Path, out: Path, plot: bool = True) -> Outcome:
         design = re.split(r"(?<!Eq)(?<!Eqs)\.\s", system.description.split(" Claims:")[0], maxsplit=1)[0].strip()
         if design:  # the scenario and its design, as its description opens
             title += "\n" + (design if len(design) <= 150 else design[:147] + "…")
-        files["png"] = plot_result(result, folder / f"{system.name}.png", title=title)
+        truths, jumps = true_parameters(system, result), parameter_jumps(system)
+        files["png"] = plot_result(result, folder / f"{system.name}.png", title=title, truths=truths, events=jumps)
     outcome = Outcome(stem, path, "ok", "", description, system, result, files)
     outcome.total_time = _time.perf_counter() - start
     outcome.transparency = _transparency(result)

@@ -9,6 +9,7 @@ Scenario (d)'s claims (delay margin, wave-variable passivity) use the analyses o
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
@@ -470,10 +471,76 @@ CLAIMS: dict[str, Callable[[System, Result], list[Check]]] = {
 }
 
 
+_ESTIMATE = re.compile(r"^(?P<base>\w+?)_hat(?P<zero>0?)(?P<k>_k)?(?P<index>\[\d+\])?$")
+
+
+def _reference_name(var: str) -> str | None:
+    """The parameter holding the true value of estimate ``var``, by the laws' naming: theta_hat[k] → theta_ref[k],
+    theta_hat0[j] → theta0_ref[j], psi_hat0 → psi0_ref, B_hat_k[i] → B_ref[i] (the jumping law's intervals)."""
+    m = _ESTIMATE.match(var)
+    if m is None:
+        return None
+    return f"{m['base']}{m['zero']}_ref{m['index'] or ''}"
+
+
+def true_parameters(system: System, result: Result) -> dict[str, np.ndarray]:
+    """The true value of each recorded estimate that the scenario states, keyed by the estimate's column.
+
+    The teleoperation laws take the true parameters of slave + environment for their V (``theta_ref``,
+    ``theta0_ref``, ``psi0_ref``, ``M_ref``/``B_ref``/``K_ref``; tests/test_scenario_truths.py checks that the
+    shipped scenarios set them to the slave and environment FMUs' physics); the jumping law's current estimates
+    θ̂ = (M̂, B̂_i, K̂_i) follow the active interval i.  The manipulator controllers' θ* (``theta_star[k]``
+    outputs, their model of the plant) are paired by :func:`cosim.analysis.plot.recorded_truths`."""
+    out: dict[str, np.ndarray] = {}
+    n = len(result.time)
+    known_of = {c: {**start_values(spec.fmu), **spec.parameters} for c, spec in system.components.items()}
+    for column in result.names:
+        comp, _, var = column.rpartition(".")
+        if comp not in system.components:
+            continue
+        known = known_of[comp]
+        ref = _reference_name(var)
+        if ref is not None and ref.startswith(("theta0_ref", "psi0_ref")) and not _parametrizable(known, known_of):
+            continue  # Design II: θ(t) ≠ Y_0(t) θ_0 for any θ_0, so no θ_0 is the truth (Eqs. 102–104)
+        if ref is not None and ref in known:
+            out[column] = np.full(n, float(known[ref]))
+        elif var in ("theta_hat[1]", "theta_hat[2]", "theta_hat[3]") and "M_ref" in known:
+            active = result.names.index(f"{comp}.active") if f"{comp}.active" in result.names else None
+            if var == "theta_hat[1]":
+                out[column] = np.full(n, float(known["M_ref"]))
+            elif active is not None:
+                i = result.values[:, active].round().astype(int)
+                name = "B_ref" if var == "theta_hat[2]" else "K_ref"
+                out[column] = np.array([float(known[f"{name}[{k}]"]) for k in i])
+    return out
+
+
+def _parametrizable(controller: dict[str, float], components: dict[str, dict[str, float]]) -> bool:
+    """θ(t) = Y_0(t) θ_0 holds (Eq. 95): some component with the controller's ω_M, ω_B, ω_K (the environment)."""
+    keys = ("omega_M", "omega_B", "omega_K")
+    if not all(k in controller for k in keys):
+        return False
+    return any(
+        other is not controller and all(k in other and float(other[k]) == float(controller[k]) for k in keys)
+        for other in components.values()
+    )
+
+
+def parameter_jumps(system: System) -> list[float]:
+    """The switching times t_k[i] (Eq. 75) that any component of ``system`` declares, sorted, inside the run."""
+    times = set()
+    for spec in system.components.values():
+        known = {**start_values(spec.fmu), **spec.parameters}
+        for name, v in known.items():
+            if re.fullmatch(r"t_k\[\d+\]", name) and 0.0 < float(v) < system.stop_time:
+                times.add(float(v))
+    return sorted(times)
+
+
 def scenario_checks(system: System, result: Result) -> list[Check]:
     """The claims of a shipped scenario on its result ([] for a system without registered claims)."""
     claims = CLAIMS.get(system.name)
     return [] if claims is None else claims(system, result)
 
 
-__all__ = ["CLAIMS", "scenario_checks", "start_values", "value"]
+__all__ = ["CLAIMS", "parameter_jumps", "scenario_checks", "start_values", "true_parameters", "value"]

@@ -33,4 +33,6 @@ connections:
 record: ["controller.e[1]", "controller.e[2]", "controller.s[1]", "controller.s[2]", "controller.V",
          "controller.theta_hat[1]", "controller.theta_hat[2]", "controller.theta_hat[3]", "controller.theta_hat[4]",
          "controller.theta_hat[5]", "controller.theta_hat[6]", "controller.theta_hat[7]", "controller.theta_hat[8]",
-         "controller.theta_hat[9]"]
+         "controller.theta_hat[9]", "controller.theta_star[1]", "controller.theta_star[2]", "controller.theta_star[3]",
+         "controller.theta_star[4]", "controller.theta_star[5]", "controller.theta_star[6]", "controller.theta_star[7]",
+         "controller.theta_star[8]", "controller.theta_star[9]"]

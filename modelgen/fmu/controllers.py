@@ -141,6 +141,12 @@ def controller_component(models: RobotModels, law: str, structure: str = "eq27")
     if adaptive:
         for k in range(r):
             b.output(f"theta_hat[{k + 1}]", "", f"estimate of theta_{k + 1} = {theta_def[k]}", group="x")
+        for k in range(r):
+            b.output(
+                f"theta_star[{k + 1}]",
+                "",
+                f"theta*_{k + 1} = {theta_def[k]} of the controller's model parameters (the reference of V, Eq. 15)",
+            )
         b.member("x", "carry", r, "what rounding took from theta_hat (compensated sums, rt_rk4)")
     b.output("V", "", "Lyapunov value (Eqs. 15, 21)", depends_on=inputs)
     b.output("sigma", "", "switching sigma (Eq. 19)")
