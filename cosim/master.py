@@ -9,6 +9,9 @@ At each communication point t_k:
   consistent.  Then every component due at t_k steps to t_k + every·h.
 * ``jacobi``: all outputs are read first, then all inputs set, then all
   components step (a direct-feedthrough path then lags one macro step).
+  At t = 0 the exchange is repeated (once per component) before the first
+  step, so the initial inputs are consistent through every feedthrough path,
+  as libcosim's initialization iterations make them.
 
 An algebraic loop (a cycle through direct-feedthrough outputs) is refused with
 the loop named, or, with ``loop_iterations > 0``, solved at every
@@ -607,6 +610,11 @@ def run(
         try:
             for k in range(steps + 1):
                 exchange(k)
+                if k == 0 and system.algorithm == "jacobi":
+                    # consistent initial inputs, as libcosim's initialization iterations find them: repeated
+                    # exchanges settle every feedthrough path (at most one per component) before the first step
+                    for _ in range(len(insts) - 1):
+                        exchange(0)
                 for solver in solvers:  # in topological order
                     solver.solve(k * h)
                     exchange(k)  # the consistent loop values to every component downstream
