@@ -43,6 +43,15 @@ LOAD_TIMEOUT = 30
 CASES: dict[str, str | tuple[str, ...]] = {
     # physics
     "negative_mass.yaml": "joints[1].link.mass",
+    "huge_mass.yaml": "joints[0].link.mass",
+    "huge_mass.urdf": "joints[0].link.mass",
+    "huge_com.yaml": "joints[0].link.com[0]",
+    "huge_gravity.yaml": "gravity[1]",
+    # names that end up in files, C identifiers and FMU variables
+    "name_trailing_newline.yaml": "name",
+    "joint_name_trailing_newline.yaml": "joints[0].name",
+    "parameter_named_solver_step.yaml": "parameters.solver_step",
+    "parameter_named_V.yaml": "parameters.V",
     "zero_mass.yaml": "joints[0].link.mass",
     "negative_mass_parameter.yaml": "joints[0].link.mass",
     "inertia_not_psd.yaml": "joints[0].link.inertia",
@@ -402,11 +411,12 @@ def test_injection_markers_would_be_detected(name: str) -> None:
         assert marker in text
 
 
-@pytest.mark.parametrize("name,component", [("solver_step", "planar2_plant"), ("V", "planar2_pd")])
-def test_a_parameter_named_like_a_generated_variable(tmp_path, capsys, name: str, component: str) -> None:
+@pytest.mark.parametrize("name", ["solver_step", "V", "KD", "theta_star"])
+@pytest.mark.parametrize("command", ["check", "generate"])
+def test_a_parameter_named_like_a_generated_variable(tmp_path, capsys, name: str, command: str) -> None:
     """A robot parameter named like a variable the FMUs declare themselves (the plant's solver_step, the
-    controllers' output V) is one line naming the file and the clash, exit 2, nothing written — not an FMU
-    that fails fmpy validate."""
+    controllers' output V, the gains KD) is one line naming the file and the field, exit 2, nothing written —
+    from `check` as from `generate` (before, generate wrote an FMU that failed fmpy validate)."""
     import re
 
     from modelgen.cli import main
@@ -415,7 +425,56 @@ def test_a_parameter_named_like_a_generated_variable(tmp_path, capsys, name: str
     robot = tmp_path / "planar2.yaml"
     robot.write_text(re.sub(r"\bM1\b", name, text))
     out = tmp_path / "out"
-    assert main(["generate", str(robot), "--out", str(out), "--fmi", "2", "--quiet"]) == 2
+    extra = ["--out", str(out), "--fmi", "2", "--quiet"] if command == "generate" else []
+    assert main([command, str(robot), *extra]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and f"{robot}: {component}.{name}: expected a parameter name" in err, err
+    assert err.count("\n") == 1 and f"{robot}: parameters.{name}: expected a name the generated FMUs" in err, err
     assert not out.exists() and list(tmp_path.iterdir()) == [robot]
+
+
+def test_the_reserved_fmu_names_are_those_the_components_declare() -> None:
+    """FMU_VARIABLE_NAMES holds every unindexed name the plant, controller and motor-PD FMUs declare for the
+    example robots, apart from the robot's own parameters and the names made from its links and joints."""
+    from modelgen.evaluation import numeric
+    from modelgen.fmu.controllers import LAWS, STRUCTURES, controller_component
+    from modelgen.fmu.joint_pd import joint_pd_component
+    from modelgen.fmu.plant import plant_component
+    from modelgen.fmu.robot_models import RobotModels
+    from modelgen.spec.yaml_robot import FMU_VARIABLE_NAMES
+
+    declared = set()
+    for file in ("planar2.yaml", "planar2_motors.yaml", "rrp3.yaml"):
+        robot = modelgen.load_robot(EXAMPLES / file)
+        models = RobotModels.derive(robot)
+        comps = [plant_component(models)]
+        if robot.has_actuators:
+            comps += [plant_component(models, voltage=True), joint_pd_component(models, numeric(models.model))]
+        comps += [
+            controller_component(models, law, s)
+            for law in LAWS
+            for s in (STRUCTURES if law == "robust_unmodeled" else ("eq27",))
+        ]
+        prefixes = tuple(f"{x}_" for x in [*(j.name for j in robot.joints), *(j.link_name for j in robot.joints)])
+        for comp in comps:
+            for v in comp.variables:
+                base = v.name.split("[")[0]
+                if base not in robot.parameters and not base.startswith(prefixes):
+                    declared.add(base)
+    assert declared <= FMU_VARIABLE_NAMES, sorted(declared - FMU_VARIABLE_NAMES)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device", "directory"])
+def test_a_robot_file_that_is_not_a_regular_file_is_refused_at_once(tmp_path, kind: str) -> None:
+    """A FIFO would block the reader forever and /dev/zero never ends: refused before reading, in one line."""
+    path = tmp_path / "robot.yaml"
+    if kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "device":
+        path.symlink_to("/dev/zero")
+    else:
+        path.mkdir()
+    proc = subprocess.run(
+        [sys.executable, "-m", "modelgen", "check", str(path)], capture_output=True, text=True, timeout=CLI_TIMEOUT
+    )
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert f"{path}: <file>: expected a regular file" in proc.stderr

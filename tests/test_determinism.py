@@ -6,6 +6,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -95,3 +96,37 @@ def test_same_bits_across_processes(jittery_system, tmp_path):
     assert sorted(a.files) == sorted(b.files)
     for name in a.files:
         assert np.array_equal(a[name], b[name]), name
+
+
+def test_generated_files_depend_on_the_robot_files_content_not_its_path(tmp_path):
+    """The same robot file read by a relative path from one folder and by an absolute path from another copy gives
+    byte-identical FMUs (GUIDs included), C files and manifest, and no file names the folders it came from."""
+    from conftest import EXAMPLES
+
+    first, second = tmp_path / "a", tmp_path / "elsewhere" / "deeper"
+    second.mkdir(parents=True)
+    shutil.copy(EXAMPLES / "rotor1.yaml", second / "rotor1.yaml")
+    cli = [sys.executable, "-m", "modelgen", "generate"]
+    subprocess.run(
+        [*cli, "rotor1.yaml", "--out", str(first), "--fmi", "both", "--quiet"], cwd=EXAMPLES, check=True, timeout=600
+    )
+    subprocess.run(
+        [*cli, str(second / "rotor1.yaml"), "--out", str(tmp_path / "b"), "--fmi", "both", "--quiet"],
+        cwd=tmp_path,
+        check=True,
+        timeout=600,
+    )
+    files = sorted(p.relative_to(first) for p in first.rglob("*") if p.is_file())
+    assert len(files) > 10 and files == sorted(
+        p.relative_to(tmp_path / "b") for p in (tmp_path / "b").rglob("*") if p.is_file()
+    )
+    for rel in files:
+        a, b = (first / rel).read_bytes(), (tmp_path / "b" / rel).read_bytes()
+        assert a == b, rel
+        if rel.suffix == ".fmu":
+            with zipfile.ZipFile(first / rel) as zf:
+                text = b"".join(zf.read(n) for n in zf.namelist() if not n.startswith("binaries/"))
+        else:
+            text = a
+        for folder in (str(EXAMPLES), str(tmp_path), str(second)):
+            assert folder.encode() not in text, (rel, folder)

@@ -81,7 +81,7 @@ class Rendered:
 def render(component: Component, fmi_version: int) -> Rendered:
     """Render the sources and the model description of ``component``."""
     for name in component.resources:
-        if not _RESOURCE_NAME.match(name) or ".." in name.split("/"):
+        if not _RESOURCE_NAME.fullmatch(name) or ".." in name.split("/"):
             raise ValueError(f"{component.model_identifier}: resource name {name!r} is not a plain relative path")
     env = environment()
     index = {v.name: k for k, v in enumerate(component.variables)}

@@ -87,7 +87,7 @@ class Variable:
     depends_on: tuple[str, ...] = ()  # inputs an output depends on directly (ModelStructure)
 
     def __post_init__(self) -> None:
-        if not _NAME.match(self.name):
+        if not _NAME.fullmatch(self.name):
             raise ValueError(f"FMU variable name {self.name!r} is not a valid structured name")
         if self.causality not in CAUSALITIES or self.variability not in VARIABILITIES:
             raise ValueError(f"{self.name}: bad causality/variability {self.causality}/{self.variability}")
@@ -141,7 +141,7 @@ class Component:
 
 
 def _split(member: str) -> tuple[str, int | None]:
-    m = _MEMBER.match(member)
+    m = _MEMBER.fullmatch(member)
     if not m:
         raise ValueError(f"{member!r} is not a C member name (identifier, optionally [index])")
     return m.group(1), None if m.group(2) is None else int(m.group(2))

@@ -99,7 +99,9 @@ def controller_component(models: RobotModels, law: str, structure: str = "eq27")
     robot_id = robot.name
     suffix = law if law != "robust_unmodeled" else f"{law}_{structure}"
     template = f"models/manipulator/{law}.c.j2"
-    b = ComponentBuilder(f"{robot_id}_{suffix}", f"{TITLES[law]} for {robot.name}", template, robot.source, TITLES[law])
+    b = ComponentBuilder(
+        f"{robot_id}_{suffix}", f"{TITLES[law]} for {robot.name}", template, robot.provenance, TITLES[law]
+    )
     for k, p in enumerate(params):
         if p.profile is None:
             b.parameter(p.name, float(p.nominal), "", f"controller's model: {p.description or p.name}", f"par[{k}]")

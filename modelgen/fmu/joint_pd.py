@@ -53,7 +53,7 @@ def joint_pd_component(models: RobotModels, num: NumericModel | None = None) -> 
         f"{robot.name}_pd_motor",
         f"Independent-joint PD control on the motor angles of {robot.name} (Eq. 47)",
         "models/manipulator/pd_motor.c.j2",
-        robot.source,
+        robot.provenance,
         "independent-joint PD control on motor angles (Eq. 47)",
     )
     kp, kd = default_gains(models, num=num)

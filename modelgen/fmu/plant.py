@@ -86,7 +86,7 @@ def plant_component(models: RobotModels, voltage: bool = False) -> Component:
         f"{robot_id}_plant_voltage" if voltage else f"{robot_id}_plant",
         title,
         "models/manipulator/plant.c.j2",
-        robot.source,
+        robot.provenance,
     )
     for k, p in enumerate(params):
         if p.profile is None:  # time-varying parameters follow their profile (fixed at generation)

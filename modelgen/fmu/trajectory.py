@@ -198,7 +198,7 @@ def trajectory_component(
     _check_kind(kind)
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ValueError(f"the number of joints n must be an integer >= 1, got {n!r}")
-    if not isinstance(name, str) or not _C_IDENTIFIER.match(name):
+    if not isinstance(name, str) or not _C_IDENTIFIER.fullmatch(name):
         raise ValueError(f"name must be a C identifier (letters, digits, '_', not starting with a digit), got {name!r}")
     K = 0
     if kind == "via":

@@ -41,7 +41,7 @@ def is_identifier(name: object) -> bool:
     Letters, digits and ``_``, starting with a letter, at most 64 characters,
     and not a C keyword or a standard-library name (see :data:`C_RESERVED`).
     """
-    return isinstance(name, str) and bool(IDENTIFIER.match(name)) and name not in C_RESERVED
+    return isinstance(name, str) and bool(IDENTIFIER.fullmatch(name)) and name not in C_RESERVED
 
 
 def to_sympy_number(value: float | int) -> sp.Expr:

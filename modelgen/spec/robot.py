@@ -157,6 +157,12 @@ class RobotSpec:
     renamed: tuple[tuple[str, str], ...] = ()
 
     @property
+    def provenance(self) -> str:
+        """How generated files name their origin: the robot's name (content), never the file's path, so that the
+        same file read from any place gives the same bytes and GUIDs (the manifest records path and sha256)."""
+        return f"robot {self.name}"
+
+    @property
     def dof(self) -> int:
         """Number n of generalized coordinates: the joints that are not mimic joints."""
         return len(self.coordinates)

@@ -135,7 +135,7 @@ class _Importer:
             self.fail(field, expected, repr(text))
         values = []
         for part in parts:
-            if not _DECIMAL.match(part):
+            if not _DECIMAL.fullmatch(part):
                 self.fail(field, expected, repr(text))
             value = float(part)
             if not math.isfinite(value):

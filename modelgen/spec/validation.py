@@ -19,6 +19,10 @@ import sympy as sp
 from ..errors import RobotSpecError
 from .robot import RobotSpec
 
+#: the largest magnitude of any numeric field (mass, length, inertia, gravity, actuator constant, θ entry) in SI
+#: units: far beyond any robot, and small enough that products like θ² and D⁻¹ stay finite in double precision
+MAX_MAGNITUDE = 1e12
+
 
 def parameter_cases(robot: RobotSpec) -> list[dict[sp.Symbol, float]]:
     """Nominal values, plus every corner of the time-varying parameters' ranges."""
@@ -69,11 +73,15 @@ def _check_real(robot: RobotSpec, values: dict[sp.Symbol, float]) -> None:
     fields += [(f"theta[{k}]", t) for k, t in enumerate(robot.theta or ())]
     for field, expr in fields:
         try:
-            evaluate(expr, values)
+            value = evaluate(expr, values)
         except _NotReal as exc:
             raise RobotSpecError(
                 robot.source, field, "a finite real number at the nominal parameter values", str(exc)
             ) from None
+        if abs(value) > MAX_MAGNITUDE:
+            raise RobotSpecError(
+                robot.source, field, f"a magnitude of at most {MAX_MAGNITUDE:g} (SI units)", f"{value:.6g}"
+            )
 
 
 def validate_robot(robot: RobotSpec, allow_massless: bool = False) -> None:

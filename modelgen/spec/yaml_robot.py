@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 import math
 import re
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,14 @@ from .validation import validate_robot
 
 MAX_FILE_BYTES = 1_000_000
 MAX_JOINTS = 64
+#: variables the plant, controller and motor-PD FMUs declare themselves (their names without an index): a robot
+#: parameter, which those FMUs declare too, must not be named like one (tests/test_bad_input.py checks the list
+#: against the components built for the example robots)
+FMU_VARIABLE_NAMES = frozenset(
+    "time q qd q0 qd0 tau tau_applied theta_m thetad_m i_a theta_d V_a solver_step h1_gain h1_time_constant "
+    "h3_gain h3_time_constant q_d qd_d qdd_d qdd e s V m sigma sigma0 M_bound k0 k10 k20 Gamma theta_hat "
+    "theta_hat0 theta_star Lambda KD Kp Kd chi0 chi1 lambda1 lambda2 lambda3 delta1 delta2 delta3".split()
+)
 RESERVED = re.compile(r"^(t|pi|sin|cos|sqrt|(q|qd|qdd|v|vd|u|tau)\d+|(m|mx|my|mz|Ixx|Ixy|Iyy|Ixz|Iyz|Izz)_\d+)$")
 
 _TOP_KEYS = {"name", "description", "gravity", "regressor", "theta", "parameters", "joints", "base"}
@@ -41,13 +50,19 @@ _LIMIT_KEYS = ("lower", "upper", "velocity", "effort")
 def read_limited(path: Path, source: str) -> str:
     """Read a text file of at most :data:`MAX_FILE_BYTES`."""
     try:
-        size = path.stat().st_size
+        info = path.stat()
     except OSError as exc:
         raise RobotSpecError(source, "<file>", "a readable file", exc.strerror) from None
-    if size > MAX_FILE_BYTES:
-        raise RobotSpecError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", f"{size} bytes")
+    if not stat.S_ISREG(info.st_mode):  # a FIFO would block, /dev/zero never ends
+        raise RobotSpecError(source, "<file>", "a regular file", "a device, FIFO, socket or directory")
+    if info.st_size > MAX_FILE_BYTES:
+        raise RobotSpecError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", f"{info.st_size} bytes")
     try:
-        return path.read_text(encoding="utf-8")
+        with path.open("rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)  # the size may have changed since stat
+        if len(data) > MAX_FILE_BYTES:
+            raise RobotSpecError(source, "<file>", f"at most {MAX_FILE_BYTES} bytes", "more")
+        return data.decode("utf-8")
     except UnicodeDecodeError:
         raise RobotSpecError(source, "<file>", "UTF-8 text", "undecodable bytes") from None
     except OSError as exc:
@@ -194,8 +209,10 @@ class _Builder:
             field = f"parameters.{name}"
             if not is_identifier(name):
                 self.fail(field, "a parameter name that is an identifier", _render(name))
-            if RESERVED.match(name):
+            if RESERVED.fullmatch(name):
                 self.fail(field, "a name that is not reserved (states, t, pi, m_1 ...)", name)
+            if name in FMU_VARIABLE_NAMES:
+                self.fail(field, "a name the generated FMUs do not declare themselves (solver_step, V, KD, ...)", name)
             profile = None
             unit = description = ""
             if isinstance(spec, dict):

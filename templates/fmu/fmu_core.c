@@ -311,7 +311,7 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
     size_t i;
     if (!fmu_allowed(instance, "DoStep", STATE_STEP_COMPLETE)) return FMU_ERROR;
     if (!(step > 0.0) || !isfinite(step)) {
-        fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: communication step %g must be positive", step);
+        fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: communication step %g must be positive and finite", step);
         return FMU_ERROR;
     }
     if (!(fabs(current_time - instance->time) <= 1e-9 * (1.0 + fabs(instance->time)))) { /* NaN fails too */
