@@ -19,8 +19,13 @@ WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-fP
 ROBOTS = ["planar2.yaml", "rrp3.yaml", "puma560.yaml"]
 
 
-def compilers() -> list[str]:
-    return [c for c in ("gcc", "clang") if shutil.which(c)]
+#: both compilers are always collected; a missing one is a visible skip (with its reason), not a vanished test
+COMPILERS = ("gcc", "clang")
+
+
+def require(cc: str) -> None:
+    if shutil.which(cc) is None:
+        pytest.skip(f"needs {cc} (not on PATH)")
 
 
 def build(model, tmp_path, cc: str) -> ctypes.CDLL:
@@ -42,54 +47,51 @@ def call(lib, name: str, args: list[np.ndarray], out_size: int) -> np.ndarray:
     return out
 
 
+@pytest.mark.parametrize("cc", COMPILERS)
 @pytest.mark.parametrize("robot_file", ROBOTS)
-def test_c_functions_match_numeric_model(robot_file, tmp_path):
-    if not compilers():
-        pytest.skip("no C compiler")
+def test_c_functions_match_numeric_model(robot_file, cc, tmp_path):
+    require(cc)
     model = modelgen.derive(modelgen.load_robot(EXAMPLES / robot_file))
     num = modelgen.numeric(model)
     n = model.n
     theta_std = num.theta_std()
     geo = np.array(num.geometry(), dtype=float)
     rng = np.random.default_rng(11)
-    for cc in compilers():
-        lib = build(model, tmp_path, cc)
-        for _ in range(5):
-            q, qd, v, vd = (rng.uniform(-2, 2, n) for _ in range(4))
-            name = model.name
-            np.testing.assert_allclose(
-                call(lib, f"{name}_D", [q, theta_std, geo], n * n).reshape(n, n), num.D(q), rtol=1e-12, atol=1e-14
-            )
-            np.testing.assert_allclose(
-                call(lib, f"{name}_C", [q, qd, theta_std, geo], n * n).reshape(n, n),
-                num.C(q, qd),
-                rtol=1e-12,
-                atol=1e-13,
-            )
-            np.testing.assert_allclose(
-                call(lib, f"{name}_phi", [q, theta_std, geo], n), num.phi(q), rtol=1e-12, atol=1e-13
-            )
-            Y = num.Y(q, qd, v, vd)
-            r = Y.shape[1]
-            Yc = call(lib, f"{name}_Y", [q, qd, v, vd, geo], n * r).reshape(n, r)
-            np.testing.assert_allclose(Yc, Y, rtol=1e-12, atol=1e-12)
-            h = call(lib, f"{name}_h", [q, qd, theta_std, geo], n)
-            np.testing.assert_allclose(h, num.C(q, qd) @ qd + num.phi(q), rtol=1e-11, atol=1e-12)
-            tau = rng.uniform(-3, 3, n)
-            qdd = np.zeros(n)
-            ptr = ctypes.POINTER(ctypes.c_double)
-            args = [np.ascontiguousarray(a, dtype=float) for a in (q, qd, tau, theta_std, geo if len(geo) else [0.0])]
-            status = getattr(lib, f"{name}_forward_dynamics")(
-                *[a.ctypes.data_as(ptr) for a in args], qdd.ctypes.data_as(ptr)
-            )
-            assert status == 0
-            np.testing.assert_allclose(qdd, num.forward_dynamics(q, qd, tau), rtol=1e-10, atol=1e-10)
-            back = call(lib, f"{name}_inverse_dynamics", [q, qd, qdd, theta_std, geo], n)
-            np.testing.assert_allclose(back, tau, rtol=1e-10, atol=1e-10)
-            base = modelgen.base_parameters(model, num=num)
-            nb = base.count
-            Ybc = call(lib, f"{name}_Yb", [q, qd, v, vd, geo], n * nb).reshape(n, nb)
-            np.testing.assert_allclose(Ybc @ base.values(num.theta), Y @ num.theta, rtol=1e-10, atol=1e-10)
+    lib = build(model, tmp_path, cc)
+    for _ in range(5):
+        q, qd, v, vd = (rng.uniform(-2, 2, n) for _ in range(4))
+        name = model.name
+        np.testing.assert_allclose(
+            call(lib, f"{name}_D", [q, theta_std, geo], n * n).reshape(n, n), num.D(q), rtol=1e-12, atol=1e-14
+        )
+        np.testing.assert_allclose(
+            call(lib, f"{name}_C", [q, qd, theta_std, geo], n * n).reshape(n, n),
+            num.C(q, qd),
+            rtol=1e-12,
+            atol=1e-13,
+        )
+        np.testing.assert_allclose(call(lib, f"{name}_phi", [q, theta_std, geo], n), num.phi(q), rtol=1e-12, atol=1e-13)
+        Y = num.Y(q, qd, v, vd)
+        r = Y.shape[1]
+        Yc = call(lib, f"{name}_Y", [q, qd, v, vd, geo], n * r).reshape(n, r)
+        np.testing.assert_allclose(Yc, Y, rtol=1e-12, atol=1e-12)
+        h = call(lib, f"{name}_h", [q, qd, theta_std, geo], n)
+        np.testing.assert_allclose(h, num.C(q, qd) @ qd + num.phi(q), rtol=1e-11, atol=1e-12)
+        tau = rng.uniform(-3, 3, n)
+        qdd = np.zeros(n)
+        ptr = ctypes.POINTER(ctypes.c_double)
+        args = [np.ascontiguousarray(a, dtype=float) for a in (q, qd, tau, theta_std, geo if len(geo) else [0.0])]
+        status = getattr(lib, f"{name}_forward_dynamics")(
+            *[a.ctypes.data_as(ptr) for a in args], qdd.ctypes.data_as(ptr)
+        )
+        assert status == 0
+        np.testing.assert_allclose(qdd, num.forward_dynamics(q, qd, tau), rtol=1e-10, atol=1e-10)
+        back = call(lib, f"{name}_inverse_dynamics", [q, qd, qdd, theta_std, geo], n)
+        np.testing.assert_allclose(back, tau, rtol=1e-10, atol=1e-10)
+        base = modelgen.base_parameters(model, num=num)
+        nb = base.count
+        Ybc = call(lib, f"{name}_Yb", [q, qd, v, vd, geo], n * nb).reshape(n, nb)
+        np.testing.assert_allclose(Ybc @ base.values(num.theta), Y @ num.theta, rtol=1e-10, atol=1e-10)
 
 
 SCRIPT = (
@@ -118,6 +120,7 @@ def test_c_expression_printer_precedence(tmp_path):
 
     from modelgen.emit.c_expr import c_expr
 
+    require("gcc")
     x, y, z = sp.symbols("x y z", real=True)
     exprs = [
         x / y**2,

@@ -131,11 +131,30 @@ def test_algebraic_loop_is_refused_and_named(fmus, tmp_path):
     path.write_text(yaml.safe_dump(doc))
     with pytest.raises(cosim.CosimError, match=r"algebraic loop .*a -> b -> a|algebraic loop .*b -> a -> b"):
         cosim.run(cosim.load_system(path))
-    # iterated instead: PD gains make it a contraction (tau = -Kp q): converges to the fixed point 0
-    doc["loop_iterations"] = 50
-    doc["algorithm"] = "jacobi"
-    path.write_text(yaml.safe_dump(doc))
-    cosim.run(cosim.load_system(path))
+    # iterated instead.  With q̇ = 0: tau_a = Kp (qd_a − tau_b), tau_b = Kp (qd_b − tau_a), so the fixed point is
+    # tau_a = Kp (qd_a − Kp qd_b) / (1 − Kp²), tau_b = Kp (qd_b − Kp qd_a) / (1 − Kp²) (off zero: q_d ≠ 0).
+    qd_a, qd_b = 0.3, -0.2
+
+    def solved(kp: float, solver: str):
+        doc["components"] = {
+            "a": {"fmu": str(fmus["pd"]), "parameters": {"Kp[1]": kp, "q_d[1]": qd_a}},
+            "b": {"fmu": str(fmus["pd"]), "parameters": {"Kp[1]": kp, "q_d[1]": qd_b}},
+        }
+        doc.update(loop_iterations=50, algorithm="jacobi", loop_solver=solver)
+        path.write_text(yaml.safe_dump(doc))
+        return cosim.run(cosim.load_system(path))
+
+    for kp, solver, tol in ((0.5, "fixed-point", 1e-9), (100.0, "newton", 1e-9)):
+        # fixed-point sweeps contract with the loop gain Kp² = 0.25 (residual <= 1e-10: error <= 1.4e-10); Newton
+        # solves the linear loop whatever its gain (Kp² = 1e4)
+        result = solved(kp, solver)
+        want_a = kp * (qd_a - kp * qd_b) / (1 - kp**2)
+        want_b = kp * (qd_b - kp * qd_a) / (1 - kp**2)
+        assert abs(want_a) > 0.1 and abs(want_b) > 0.1
+        np.testing.assert_allclose(result["a.tau[1]"], want_a, rtol=0, atol=tol)
+        np.testing.assert_allclose(result["b.tau[1]"], want_b, rtol=0, atol=tol)
+    with pytest.raises(cosim.CosimError, match="not converged"):  # sweeps diverge when the loop gain is 1e4
+        solved(100.0, "fixed-point")
 
 
 def test_cli_writes_csv_and_npz_with_units(fmus, tmp_path):

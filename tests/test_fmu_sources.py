@@ -18,7 +18,14 @@ from modelgen.fmu.plant import plant_component
 from modelgen.fmu.robot_models import RobotModels
 from modelgen.fmu.trajectory import trajectory_component
 
-COMPILERS = [c for c in ("gcc", "clang") if shutil.which(c)]
+#: both compilers are always collected: a missing one is a visible skip with its reason, not a vanished test
+COMPILERS = ("gcc", "clang")
+AVAILABLE = [c for c in COMPILERS if shutil.which(c)]
+
+
+def require(compiler: str) -> None:
+    if shutil.which(compiler) is None:
+        pytest.skip(f"needs {compiler} (not on PATH)")
 
 
 @pytest.fixture(scope="module")
@@ -35,10 +42,9 @@ def fmu_files(tmp_path_factory):
     return [build_fmu(c, v, out / f"fmi{v}" / f"{c.model_identifier}.fmu") for c in comps for v in (2, 3)]
 
 
-@pytest.mark.parametrize("compiler", COMPILERS or ["none"])
+@pytest.mark.parametrize("compiler", COMPILERS)
 def test_sources_compile_standalone(fmu_files, compiler, tmp_path):
-    if compiler == "none":
-        pytest.skip("no C compiler")
+    require(compiler)
     for k, fmu in enumerate(fmu_files):
         dest = tmp_path / f"{k}"
         with zipfile.ZipFile(fmu) as zf:
@@ -53,7 +59,7 @@ def test_sources_compile_standalone(fmu_files, compiler, tmp_path):
 def test_fmpy_compile_rebuilds_fmi2_and_fmi3_from_sources_alone(tmp_path):
     """`fmpy compile` (CMake, the <SourceFiles> of FMI 2 and the buildDescription.xml of FMI 3) rebuilds an
     FMU whose binaries were removed, warning-free; the rebuilt FMU simulates like the original."""
-    if shutil.which("cmake") is None or not COMPILERS:
+    if shutil.which("cmake") is None or not AVAILABLE:
         pytest.skip("needs cmake and a C compiler")
     import fmpy
 
@@ -89,16 +95,22 @@ def test_fmpy_compile_rebuilds_fmi2_and_fmi3_from_sources_alone(tmp_path):
         np.testing.assert_allclose(runs[1], runs[0], rtol=1e-12, atol=1e-15)
 
 
-def test_the_compiler_comes_from_CC(tmp_path, monkeypatch):
-    """FMUs are compiled by $CC (default gcc); a missing compiler is one clear BuildError."""
+@pytest.mark.parametrize("compiler", COMPILERS)
+def test_the_compiler_comes_from_CC(compiler, tmp_path, monkeypatch):
+    """FMUs are compiled by $CC (default gcc)."""
+    from modelgen.fmu.bodies import master_component
+
+    require(compiler)
+    monkeypatch.setenv("CC", compiler)
+    fmu = build_fmu(master_component(), 2, tmp_path / compiler / "m.fmu")
+    binary = zipfile.ZipFile(fmu).read("binaries/linux64/teleop_master.so")
+    assert (b"clang version" in binary) == (compiler == "clang"), compiler
+
+
+def test_a_missing_compiler_is_one_clear_build_error(tmp_path, monkeypatch):
     from modelgen.fmu.bodies import master_component
     from modelgen.fmu.build import BuildError
 
-    for compiler in COMPILERS:
-        monkeypatch.setenv("CC", compiler)
-        fmu = build_fmu(master_component(), 2, tmp_path / compiler / "m.fmu")
-        binary = zipfile.ZipFile(fmu).read("binaries/linux64/teleop_master.so")
-        assert (b"clang version" in binary) == (compiler == "clang"), compiler
     monkeypatch.setenv("CC", "no-such-cc")
     with pytest.raises(BuildError, match="C compiler 'no-such-cc' not found"):
         build_fmu(master_component(), 2, tmp_path / "none.fmu")

@@ -91,14 +91,21 @@ def test_fmpy_validate(fmus, name, version):
 
 
 @pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.parametrize("name,n", [("planar2", 2), ("puma560", 6)])
-def test_default_solver_step_reproduces_true_motion(fmus, name, n, version):
-    """1 ms communication step, default solver step: |q − q_ref| ≤ 1e-6 rad over 2 s."""
+@pytest.mark.parametrize(
+    "name,n,tol_q,tol_qd",
+    [
+        ("planar2", 2, 5e-9, 3e-8),  # measured 4.6e-10 rad, 2.3e-9 rad/s
+        ("puma560", 6, 2e-7, 3e-6),  # measured 1.9e-8 rad, 2.8e-7 rad/s
+    ],
+)
+def test_default_solver_step_reproduces_true_motion(fmus, name, n, tol_q, tol_qd, version):
+    """1 ms communication step, default solver step (RK4 at 1 ms) against solve_ivp (DOP853, rtol 1e-12) over
+    2 s: asserted about 10× the errors measured (the same in FMI 2 and 3, the same C model)."""
     q0 = np.linspace(0.2, -0.4, n)
     q_ref, qd_ref = reference(f"{name}.yaml", q0)
     q, qd = simulate(fmus[name, version], n, q0, 1e-3)
-    assert np.abs(q - q_ref).max() < 1e-6
-    assert np.abs(qd - qd_ref).max() < 1e-5
+    assert np.abs(q - q_ref).max() < tol_q
+    assert np.abs(qd - qd_ref).max() < tol_qd
 
 
 def test_rk4_error_is_fourth_order(fmus):
