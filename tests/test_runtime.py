@@ -16,17 +16,19 @@ from conftest import ROOT
 from modelgen.spec.force_table import LINE_MAX, MAX_FILE_BYTES, parse_force_table
 
 RUNTIME = ROOT / "templates" / "runtime"
-COMPILERS = [c for c in ("gcc", "clang") if shutil.which(c)]
+COMPILERS = ("gcc", "clang")  # both always listed: a missing one is a visible skip, not a vanished test
 FLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-Wconversion"]
 DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 RHS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, DOUBLE_P, DOUBLE_P)
 
-pytestmark = pytest.mark.skipif(not COMPILERS, reason="needs a C compiler")
+pytestmark = pytest.mark.skipif(not any(map(shutil.which, COMPILERS)), reason="needs a C compiler")
 
 
 @pytest.fixture(scope="module", params=COMPILERS)
 def rt(request, tmp_path_factory) -> ctypes.CDLL:
     """Every runtime file in one shared library, warning-free (also -Wconversion) with gcc and clang."""
+    if shutil.which(request.param) is None:
+        pytest.skip(f"needs {request.param} (not on PATH)")
     lib = tmp_path_factory.mktemp(request.param) / "librt.so"
     sources = sorted(str(p) for p in RUNTIME.glob("*.c"))
     proc = subprocess.run([request.param, *FLAGS, *sources, "-o", str(lib), "-lm"], capture_output=True, text=True)
@@ -177,7 +179,9 @@ def rt_single(tmp_path_factory) -> ctypes.CDLL:
     lib = tmp_path_factory.mktemp("single") / "librt_ode.so"
     flags = [*FLAGS, "-DRT_SINGLE", "-Wdouble-promotion", "-Wfloat-conversion"]
     proc = subprocess.run(
-        [COMPILERS[0], *flags, str(RUNTIME / "rt_ode.c"), "-o", str(lib), "-lm"], capture_output=True, text=True
+        [next(c for c in COMPILERS if shutil.which(c)), *flags, str(RUNTIME / "rt_ode.c"), "-o", str(lib), "-lm"],
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 0, proc.stderr
     dll = ctypes.CDLL(str(lib))
