@@ -20,11 +20,17 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import math
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
+from typing import NoReturn
+
+from .files import make_dirs, remove_dirs
+from .system import _show
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -37,11 +43,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (``cosim run: error: ...``, exit status 2) instead of the usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        from .system import _one_line
+
+        self.exit(2, f"{self.prog}: error: {_one_line(message)} (see {self.prog} --help)\n")
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised as an exception so that every ``finally`` (FMUs freed, folders removed) runs."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated()
+
+
 def _main(argv: Sequence[str] | None = None) -> int:
     """The command line of :func:`main`."""
-    parser = argparse.ArgumentParser(prog="cosim", description="Co-simulate FMUs (FMI 2.0/3.0) with a fixed step.")
+    parser = _Parser(prog="cosim", description="Co-simulate FMUs (FMI 2.0/3.0) with a fixed step.")
     parser.add_argument("--version", action="version", version=f"cosim (teleop-fmi) {_version()}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
     run_p = sub.add_parser(
         "run",
         help="run a system (.yaml, .ssd or .ssp); write DIR/<system>.csv, .npz and .units.json",
@@ -128,8 +151,11 @@ def _main(argv: Sequence[str] | None = None) -> int:
     from .load import load_system
     from .master import CosimError, run
     from .results import write_csv, write_npz
-    from .system import SystemError_, whole_steps
+    from .system import SystemError_, split_endpoint, whole_steps
 
+    created: list[Path] = []  # output folders made by this run: removed again if it fails
+    done = False
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if hasattr(signal, "SIGTERM") else None
     try:
         system = load_system(args.system)
         if args.command == "export-ssp":
@@ -138,15 +164,23 @@ def _main(argv: Sequence[str] | None = None) -> int:
             suffix = Path(args.out).suffix.lower()
             if suffix not in (".ssd", ".ssp"):
                 raise SystemError_(str(args.out), "OUT", "a file name ending in .ssd or .ssp", repr(suffix or "none"))
-            print((write_ssp if suffix == ".ssp" else write_ssd)(system, args.out))
+            if Path(args.out).is_dir():
+                raise SystemError_(str(args.out), "OUT", "a file path", "an existing directory")
+            try:
+                print((write_ssp if suffix == ".ssp" else write_ssd)(system, args.out))
+            except OSError as exc:
+                reason = exc.strerror or str(exc)
+                raise SystemError_(
+                    str(args.out), "OUT", "a writable path", f"{reason} ({exc.filename})" if exc.filename else reason
+                ) from None
+            done = True
             return 0
+        for option, value in (("--stop-time", args.stop_time), ("--step", args.step)):
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise SystemError_(args.system, option, "a finite positive number (s)", repr(value))
         if args.stop_time is not None:
-            if not args.stop_time > 0:
-                raise SystemError_(args.system, "--stop-time", "a positive number", str(args.stop_time))
             system = replace(system, stop_time=args.stop_time)
         if args.step is not None:
-            if not args.step > 0:
-                raise SystemError_(args.system, "--step", "a positive number", str(args.step))
             system = replace(system, step=args.step)
         overrides = _overrides(args, system)
         if overrides:
@@ -154,6 +188,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
             for comp, values in overrides.items():
                 components[comp] = replace(components[comp], parameters={**components[comp].parameters, **values})
             system = replace(system, components=components)
+        for item in args.record:
+            split_endpoint(item, system.components, args.system, f"--record {item}")
         if args.record:
             system = replace(system, record=tuple(dict.fromkeys((*system.record, *args.record))))
         if args.stop_time is not None or args.step is not None:
@@ -162,7 +198,9 @@ def _main(argv: Sequence[str] | None = None) -> int:
         from tqdm import tqdm
 
         out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)  # before the run: an unwritable --out fails at once
+        if out.exists() and not out.is_dir():
+            raise SystemError_(str(out), "--out", "a folder", "an existing file")
+        created = make_dirs(out)  # before the run: an unwritable --out fails at once
         # a bar on a terminal only (disable=None), and only for a run longer than a second (delay)
         with tqdm(
             total=system.stop_time,
@@ -183,6 +221,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
             result = run(system, progress=bar, fmi_log=log)
         csv = write_csv(result, out / f"{system.name}.csv")
         write_npz(result, out / f"{system.name}.npz")
+        done = True
         per_step = 1e6 * result.wall_time / max(result.fmu_steps, 1)
         loops = (
             f", {result.loop_evaluations / (result.macro_steps + 1):.1f} loop evaluations per step"
@@ -206,27 +245,25 @@ def _main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(f"cosim: error: {_os_error(exc, args.out)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as exc:
+        what = "terminated (SIGTERM)" if isinstance(exc, _Terminated) else "interrupted"
+        print(f"cosim: error: {what}; nothing written", file=sys.stderr)
+        return 143 if isinstance(exc, _Terminated) else 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        if not done:
+            remove_dirs(created)
 
 
 def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, float]]:
     """``--set-file`` then ``--set``: {component: {variable: value}}, each name checked against the system."""
-    import math
-
-    import yaml
-
-    from .system import SystemError_
+    from .system import SystemError_, check_variable, load_yaml, read_text
 
     pairs: list[tuple[str, str, object]] = []  # (where, COMP.NAME, value)
     if args.set_file:
         path = Path(args.set_file)
-        try:
-            if path.stat().st_size > 1 << 20:
-                raise SystemError_(str(path), "<file>", "at most 1 MB")
-            doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-            raise SystemError_(
-                str(path), "<file>", "a readable YAML or JSON mapping", str(exc).splitlines()[0]
-            ) from None
+        doc = load_yaml(read_text(path, str(path), "YAML or JSON file"), str(path))
         if not isinstance(doc, dict):
             raise SystemError_(str(path), "<file>", "a mapping COMP.NAME: VALUE", type(doc).__name__)
         pairs += [(f"{path}: {key}", str(key), value) for key, value in doc.items()]
@@ -240,12 +277,13 @@ def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, 
     out: dict[str, dict[str, float]] = {}
     variables: dict[str, dict] = {}  # per component, its FMU's variables (one read of its model description)
     for where, key, value in pairs:
-        comp, dot, name = key.strip().partition(".")
+        comp, dot, name = key.partition(".")
         if not dot or not name or comp not in system.components:  # type: ignore[attr-defined]
             known = ", ".join(system.components)  # type: ignore[attr-defined]
             raise SystemError_(args.system, where, f"COMP.NAME=VALUE with COMP one of {known}", repr(key))
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise SystemError_(args.system, where, "a finite number", repr(value))
+        check_variable(name, args.system, where)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
+            raise SystemError_(args.system, where, "a finite number", _show(value))
         if comp not in variables:
             variables[comp] = _variables(system.components[comp].fmu)  # type: ignore[attr-defined]
         variable = variables[comp].get(name)
@@ -253,6 +291,13 @@ def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, 
             raise SystemError_(args.system, where, f"a parameter or input of the FMU of {comp}", repr(name))
         out.setdefault(comp, {})[name] = float(value)
     return out
+
+
+def _finite(value: float) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int beyond the float range
+        return False
 
 
 def _variables(fmu: Path) -> dict:

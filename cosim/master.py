@@ -27,11 +27,13 @@ from __future__ import annotations
 import ctypes
 import itertools
 import shutil
+import tempfile
 import time as _time
+import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
-import fmpy
 import fmpy.fmi1 as fmi1
 import fmpy.fmi2 as fmi2
 import numpy as np
@@ -41,11 +43,16 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import read_model_description
 
-from .system import ComponentSpec, System
+from .files import extract_zip, zip_problem
+from .system import ComponentSpec, System, SystemError_, whole_steps
 
 
 class CosimError(RuntimeError):
     """A co-simulation failed; the message names the component and holds its log."""
+
+
+class DivergenceError(CosimError):
+    """A run diverged: an output became non-finite or exceeded the divergence limit (variable and time named)."""
 
 
 @dataclass
@@ -164,7 +171,7 @@ def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] 
             raise CosimError(f"{where}: parameters.{name}: no such variable in the FMU")
         if var.causality not in ("parameter", "input") or var.variability == "constant":
             raise CosimError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
-    unzip = fmpy.extract(str(spec.fmu))
+    unzip = _extract(spec, where)
     fmi3 = md.fmiVersion.startswith("3")
     log: list[str] = []
     cls = FMU3Slave if fmi3 else FMU2Slave
@@ -175,6 +182,9 @@ def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] 
     except Exception as exc:  # no binary for this platform, unloadable library
         shutil.rmtree(unzip, ignore_errors=True)
         raise CosimError(f"{where}: cannot load the FMU's binary: {exc}") from None
+    except BaseException:  # KeyboardInterrupt, SystemExit: nothing unpacked is left behind
+        shutil.rmtree(unzip, ignore_errors=True)
+        raise
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
     feed: dict[str, set[str]] = {}
     for unknown in md.outputs:
@@ -220,7 +230,7 @@ def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] 
                 b.values[k] = value
             b.set()
         fmu.exitInitializationMode()
-    except Exception as exc:  # FMICallException, or fmpy's plain Exception when fmi2Instantiate returns NULL
+    except BaseException as exc:  # FMICallException, fmpy's plain Exception when fmi2Instantiate returns NULL
         detail = "; ".join(log[-5:])
         try:
             if getattr(fmu, "component", None):
@@ -229,10 +239,43 @@ def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] 
             pass
         _FMI2_LOGS.pop(inst.log_key, None)
         shutil.rmtree(unzip, ignore_errors=True)
+        if not isinstance(exc, Exception):
+            raise
         raise CosimError(
             f"{spec.name} ({spec.fmu.name}): initialisation failed: {exc}" + (f" (log: {detail})" if detail else "")
         ) from None
     return inst
+
+
+MAX_FMU_BYTES = 1 << 30  # unpacked size limit of an FMU
+MAX_RESULT_BYTES = 1 << 31  # the result table: (macro steps + 1) x outputs read x 8 bytes
+DIVERGENCE_LIMIT = 1e12  # |value| of a recorded or exchanged output beyond which a run has diverged
+_WATCH_EVERY = 64  # communication points between two divergence checks (the first bad value is still found)
+
+
+def _extract(spec: ComponentSpec, where: str) -> str:
+    """Unpack the FMU into a fresh temporary folder (``cosim-fmu-*``) after checking its entries
+    (:func:`cosim.files.zip_problem`); the folder is removed again on any failure, KeyboardInterrupt included."""
+    folder = tempfile.mkdtemp(prefix="cosim-fmu-")
+    try:
+        with zipfile.ZipFile(spec.fmu) as zf:
+            problem = zip_problem(zf, MAX_FMU_BYTES)
+            if problem:
+                field_, expected, got = problem
+                raise CosimError(
+                    f"{where}: not a readable FMU: {field_!r}: expected {expected}" + (f", got {got}" if got else "")
+                )
+            extract_zip(zf, Path(folder))
+    except CosimError:
+        shutil.rmtree(folder, ignore_errors=True)
+        raise
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+        shutil.rmtree(folder, ignore_errors=True)
+        raise CosimError(f"{where}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
+    except BaseException:
+        shutil.rmtree(folder, ignore_errors=True)
+        raise
+    return folder
 
 
 @dataclass
@@ -521,19 +564,75 @@ def _compile(system, order, insts, gets, sets, into, feeds, every, profile, G, S
     return ns["exchange"], ns["advance"], cell
 
 
+def _watch(rows: np.ndarray, lo: int, hi: int, h: float, names: list[str], limit: float) -> None:
+    """Raise a :class:`CosimError` for the first value of ``rows[lo:hi]`` (row k: t = k·h) that is not finite or
+    exceeds ``limit`` in magnitude."""
+    if hi <= lo:
+        return
+    block = rows[lo:hi]
+    with np.errstate(invalid="ignore"):
+        good = np.abs(block) <= limit
+    if good.all():
+        return
+    r, c = np.argwhere(~good)[0]
+    value = block[r, c]
+    raise DivergenceError(
+        f"{names[c]} diverged: {value:.6g} at t = {(lo + r) * h:g} s (expected a finite value of magnitude at most "
+        f"{limit:g}; a smaller step, or a stiffer solver inside the FMU, may help)"
+    )
+
+
+def _growth(rows: np.ndarray, k: int, h: float, names: list[str]) -> str:
+    """``"<output> diverging (...), then: "`` for the fastest-growing output, if its max |value| over the last 100
+    communication points before ``k`` is at least ten times its max |value| before them; else ``""``."""
+    w = min(100, k // 2)
+    if w < 1:
+        return ""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        recent = np.abs(rows[k - w : k]).max(axis=0)
+        before = np.abs(rows[: k - w]).max(axis=0)
+        ratio = np.where(before > 0, recent / np.maximum(before, 1e-300), 0.0)
+    ratio = np.nan_to_num(ratio, nan=0.0, posinf=0.0)
+    c = int(ratio.argmax())
+    if not ratio[c] >= 10:
+        return ""
+    return (
+        f"{names[c]} diverging (max |value| {before[c]:.3g} for t < {(k - w) * h:g} s, {recent[c]:.3g} for "
+        f"{(k - w) * h:g} <= t < {k * h:g} s), then: "
+    )
+
+
 def run(
     system: System,
     record: list[str] | None = None,
     progress: Callable[[float], None] | None = None,
     profile: bool = False,
     fmi_log: Callable[[str], None] | None = None,
+    divergence_limit: float = DIVERGENCE_LIMIT,
 ) -> Result:
     """Run ``system`` from 0 to ``stop_time``; record ``record`` (default: every connected output).
 
     With ``profile`` the time spent inside the FMUs' doStep is measured
     (``Result.step_time``), so that the master's own overhead can be told apart.  With ``fmi_log`` the FMUs are
     instantiated with logging on and every message they log is passed to it (``"<component>: [<status>] …"``).
+
+    Divergence: an output read (recorded or exchanged) that is NaN, ±inf or beyond ``divergence_limit`` in
+    magnitude stops the run with a :class:`CosimError` naming the component, the variable and the time of the
+    first such value (checked every few communication points, so at most that many more steps are taken).  A
+    run stopped by another error (a loop not converged, an FMU error) names the fastest-growing output if it
+    grew tenfold over the last 100 steps.  Whatever the exit path (errors, KeyboardInterrupt), every FMU is
+    freed and its unpacked folder removed.
     """
+    steps = whole_steps(system.step, system.stop_time, system.source, "stop_time")
+    outputs = {f"{c.src}.{c.src_var}" for c in system.connections} | set(record or system.record)
+    size = (steps + 1) * (len(outputs) + 1) * 8
+    if size > MAX_RESULT_BYTES:
+        raise SystemError_(
+            system.source,
+            "stop_time",
+            f"a result table of at most {MAX_RESULT_BYTES} bytes ((stop_time / step + 1) x outputs x 8)",
+            f"{size:.3g} bytes",
+        )
     insts: dict[str, Instance] = {}
     try:
         for name, spec in system.components.items():
@@ -579,7 +678,6 @@ def run(
         units = [insts[f.split(".", 1)[0]].unit(f.split(".", 1)[1]) for f in wanted]
         feeds = {n: any(insts[n].feedthrough.get(v) for v in gets[n].names) for n in insts}
         h = system.step
-        steps = round(system.stop_time / h)
         times = np.arange(steps + 1) * h
         every = {n: insts[n].spec.every for n in insts}
         fmu_steps = sum((steps + every[n] - 1) // every[n] for n in insts)
@@ -604,6 +702,14 @@ def run(
                 )
         rows = np.empty((steps + 1, len(G)))
         view = np.ctypeslib.as_array(G)
+        g_names = [f"{n}.{v}" for n in insts for v in gets[n].names] + ["<none>"]
+        watched = 0  # rows[:watched] are known finite and within the limit
+
+        def watch(upto: int) -> None:
+            nonlocal watched
+            _watch(rows, watched, upto, h, g_names, divergence_limit)
+            watched = upto
+
         clock = _time.perf_counter
         start = clock()
         k = 0
@@ -619,15 +725,25 @@ def run(
                     solver.solve(k * h)
                     exchange(k)  # the consistent loop values to every component downstream
                 rows[k] = view
+                if k % _WATCH_EVERY == _WATCH_EVERY - 1 or k == steps:
+                    watch(k + 1)
                 if k == steps:
                     break
                 advance(k, k * h)
                 if progress is not None and k % max(steps // 100, 1) == 0:
                     progress(k * h / system.stop_time)
         except FMICallException as exc:
+            watch(k)  # a diverged value before the failure is the cause to report
             who = cell["who"] or "an FMU"
             log = "; ".join(insts[who].log[-5:]) if who in insts else ""
-            raise CosimError(f"{who}: {exc} at t = {k * h:g}" + (f" (log: {log})" if log else "")) from None
+            raise CosimError(
+                _growth(rows, k, h, g_names) + f"{who}: {exc} at t = {k * h:g}" + (f" (log: {log})" if log else "")
+            ) from None
+        except DivergenceError:
+            raise
+        except CosimError as exc:  # a loop not converged or singular
+            watch(k)
+            raise CosimError(f"{_growth(rows, k, h, g_names)}{exc}") from None
         wall = clock() - start
         evaluations = sum(solver.evaluations for solver in solvers)
         values = rows[:, columns]

@@ -20,7 +20,8 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from .system import System, SystemError_, parse_system
+from .files import atomic_write, extract_zip, zip_problem
+from .system import System, SystemError_, parse_system, read_text
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -42,10 +43,7 @@ def write_ssd(system: System, path: str | Path) -> Path:
     path = Path(path)
     where = path.parent.resolve()
     root = _ssd_tree(system, {n: os.path.relpath(c.fmu, where) for n, c in system.components.items()})
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    ET.ElementTree(root).write(tmp, encoding="UTF-8", xml_declaration=True)
-    tmp.replace(path)
+    atomic_write(path, lambda tmp: ET.ElementTree(root).write(tmp, encoding="UTF-8", xml_declaration=True))
     return path
 
 
@@ -129,15 +127,16 @@ def write_ssp(system: System, path: str | Path) -> Path:
     root = _ssd_tree(system, {n: f"resources/{names[c.fmu]}" for n, c in system.components.items()})
     ssd = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     entries = [("SystemStructure.ssd", ssd), *sorted((f"resources/{n}", f.read_bytes()) for f, n in names.items())]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
-        for name, data in entries:
-            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
-            info.external_attr = 0o644 << 16
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, data)
-    tmp.replace(path)
+
+    def write(tmp: str) -> None:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+            for name, data in entries:
+                info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+                info.external_attr = 0o644 << 16
+                info.compress_type = zipfile.ZIP_DEFLATED
+                zf.writestr(info, data)
+
+    atomic_write(path, write)
     return path
 
 
@@ -145,9 +144,10 @@ MAX_SSP_BYTES = 1 << 30  # unpacked size limit of an .ssp
 
 
 def read_ssp(path: str | Path) -> System:
-    """Read an SSP 1.0 package: unpack it into a temporary folder (removed when the process ends; entries with
-    absolute paths or ``..`` are refused, as are archives over :data:`MAX_SSP_BYTES` unpacked) and read its
-    ``SystemStructure.ssd``."""
+    """Read an SSP 1.0 package: check its entries (:func:`cosim.files.zip_problem`: relative names, no
+    encryption, stored/deflated, at most :data:`MAX_SSP_BYTES` unpacked; the same for the FMUs inside it),
+    unpack it into a temporary folder (removed when the process ends, at once on an error), checking every
+    entry's size and CRC, and read its ``SystemStructure.ssd``, whose components must refer to FMUs inside it."""
     import atexit
     import shutil
     import tempfile
@@ -159,32 +159,50 @@ def read_ssp(path: str | Path) -> System:
         raise SystemError_(source, "<file>", "an existing .ssp file")
     try:
         zf = zipfile.ZipFile(path)
-    except (zipfile.BadZipFile, OSError) as exc:
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
         raise SystemError_(source, "<zip>", "an SSP package (a zip archive)", str(exc)) from None
     with zf:
-        infos = zf.infolist()
-        names = [i.filename for i in infos]
-        if "SystemStructure.ssd" not in names:
+        problem = zip_problem(zf, MAX_SSP_BYTES)
+        if problem:
+            raise SystemError_(source, *problem)
+        if "SystemStructure.ssd" not in zf.namelist():
             raise SystemError_(source, "SystemStructure.ssd", "the package's system structure description")
-        for name in names:
-            parts = Path(name).parts
-            if name.startswith(("/", "\\")) or ".." in parts or (parts and ":" in parts[0]):
-                raise SystemError_(source, name, "a relative entry inside the package")
-        if sum(i.file_size for i in infos) > MAX_SSP_BYTES:
-            raise SystemError_(source, "<zip>", f"at most {MAX_SSP_BYTES} bytes unpacked")
         folder = Path(tempfile.mkdtemp(prefix="cosim-ssp-"))
-        atexit.register(shutil.rmtree, folder, True)
-        zf.extractall(folder)
-    return read_ssd(folder / "SystemStructure.ssd", source=f"{source}!SystemStructure.ssd")
+        try:
+            try:
+                extract_zip(zf, folder)
+            except (zipfile.BadZipFile, OSError) as exc:
+                raise SystemError_(source, "<zip>", "an intact archive", str(exc)) from None
+            for info in zf.infolist():
+                if info.filename.lower().endswith(".fmu") and not info.is_dir():
+                    _check_packed_fmu(folder / info.filename, f"{source}!{info.filename}")
+            system = read_ssd(folder / "SystemStructure.ssd", f"{source}!SystemStructure.ssd", package=folder)
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+    atexit.register(shutil.rmtree, folder, True)
+    return system
 
 
-def read_ssd(path: str | Path, source: str | None = None) -> System:
-    """Read an SSP 1.0 ``.ssd`` (the subset written by :func:`write_ssd`); ``source`` names it in errors."""
+def _check_packed_fmu(fmu: Path, source: str) -> None:
+    """An FMU inside a package: a zip archive whose entries pass :func:`cosim.files.zip_problem`."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(fmu) as zf:
+            problem = zip_problem(zf, MAX_SSP_BYTES)
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+        raise SystemError_(source, "<zip>", "an FMU (a zip archive)", str(exc)) from None
+    if problem:
+        raise SystemError_(source, *problem)
+
+
+def read_ssd(path: str | Path, source: str | None = None, package: Path | None = None) -> System:
+    """Read an SSP 1.0 ``.ssd`` (the subset written by :func:`write_ssd`); ``source`` names it in errors.  With
+    ``package`` (the unpacked ``.ssp``), every component's source must be a relative path inside it."""
     path = Path(path)
     source = source or str(path)
-    if not path.is_file():
-        raise SystemError_(source, "<file>", "an existing .ssd file")
-    text = path.read_text(encoding="utf-8")
+    text = read_text(path, source, "SSD file")
     if "<!DOCTYPE" in text or "<!ENTITY" in text:
         raise SystemError_(source, "<xml>", "no DOCTYPE/ENTITY declarations")
     try:
@@ -214,6 +232,8 @@ def read_ssd(path: str | Path, source: str | None = None) -> System:
     every: dict[str, object] = {}
     for item in settings["every"].split():
         cname, _, k = item.partition(":")
+        if cname in every:
+            raise SystemError_(source, "Annotation every", "each component once", f"{cname!r} twice")
         every[cname] = _number(k, int)
     # the same document as the compact YAML form, validated by the same code (names, numbers, connections)
     doc: dict[str, object] = {"name": name, "description": root.get("description", "")}
@@ -225,11 +245,23 @@ def read_ssd(path: str | Path, source: str | None = None) -> System:
             raise SystemError_(source, f"Component {cname}", "a 'source' FMU")
         if cname in components:
             raise SystemError_(source, f"Component {cname}", "unique component names", "a duplicate")
+        if package is not None:
+            inside = (path.parent / src).resolve()
+            if (
+                "\\" in src
+                or ":" in src
+                or src.startswith("/")
+                or ".." in src.split("/")
+                or not inside.is_relative_to(package.resolve())
+            ):
+                raise SystemError_(source, f"Component {cname} source", "a relative path inside the package", repr(src))
         params: dict[str, object] = {}
         for p in el.iter(_q(SSV, "Parameter")):
             real = p.find(_q(SSV, "Real"))
             if real is None or real.get("value") is None:
                 raise SystemError_(source, f"Component {cname} parameter {p.get('name')}", "an ssv:Real value")
+            if p.get("name", "") in params:
+                raise SystemError_(source, f"Component {cname} parameter {p.get('name')}", "unique parameter names")
             params[p.get("name", "")] = _number(real.get("value"), float)
         components[cname] = {"fmu": src, "parameters": params, "every": every.pop(cname, 1)}
     if every:
@@ -245,6 +277,8 @@ def read_ssd(path: str | Path, source: str | None = None) -> System:
     exp = root.find(_q(SSD, "DefaultExperiment"))
     if settings["stepSize"] is None or exp is None or exp.get("stopTime") is None:
         raise SystemError_(source, "DefaultExperiment/Annotation", "a stop time and an org.teleop-fmi.cosim stepSize")
+    if _number(exp.get("startTime", "0"), float) != 0.0:
+        raise SystemError_(source, "DefaultExperiment.startTime", "0 (runs start at t = 0)", repr(exp.get("startTime")))
     doc["step"] = _number(settings["stepSize"], float)
     doc["stop_time"] = _number(exp.get("stopTime"), float)
     doc["algorithm"] = settings["algorithm"]

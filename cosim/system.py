@@ -1,13 +1,16 @@
 """A co-simulation system: components (FMUs), parameters, connections, step — and its compact YAML form.
 
 ``parse_system`` validates a document (the same for YAML and SSP, :mod:`cosim.ssp`); errors name the
-file, the field and the expectation.  The format: docs/systems.md.
+file, the field and the expectation.  The format and its limits: docs/systems.md.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
+import stat
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,7 +18,16 @@ import yaml
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 LOOP_SOLVERS = ("newton", "fixed-point")
-_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")  # component and system names (fullmatch: no trailing newline)
+# FMU variable names: 1–256 characters, no control characters (C0, DEL, C1, line/paragraph separators)
+_VARIABLE = re.compile(r"[^\x00-\x1f\x7f-\x9f\u2028\u2029]{1,256}")
+_TEXT_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u2028\u2029]")  # not allowed in free text
+
+MAX_SYSTEM_BYTES = 1 << 20  # size limit of a YAML/SSD system file (and of a --set-file)
+MAX_YAML_DEPTH = 32  # nesting levels of a YAML document
+MAX_YAML_NODES = 200_000  # YAML nodes visited (aliases counted at every use)
+MAX_STEPS = 10**8  # macro steps of one run
+MAX_LOOP_ITERATIONS = 10_000  # loop_iterations
 
 
 class SystemError_(ValueError):
@@ -25,7 +37,12 @@ class SystemError_(ValueError):
         msg = f"{source}: {field_}: expected {expected}"
         if got is not None:
             msg += f", got {got}"
-        super().__init__(msg)
+        super().__init__(_one_line(msg))
+
+
+def _one_line(text: str) -> str:
+    """``text`` with control characters escaped (a message is one line whatever a name holds)."""
+    return re.sub(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]", lambda m: repr(m.group())[1:-1], text)
 
 
 @dataclass(frozen=True)
@@ -69,20 +86,70 @@ class System:
     loop_solver: str = "newton"  # or "fixed-point" (see cosim.master.LoopSolver)
 
 
-def _split(endpoint: object, source: str, where: str) -> tuple[str, str]:
-    if not isinstance(endpoint, str) or "." not in endpoint:
-        raise SystemError_(source, where, "'component.variable'", repr(endpoint))
-    comp, var = endpoint.split(".", 1)
-    return comp, var
+def _show(value: object, limit: int = 80) -> str:
+    """A short ``repr`` of a value for a message."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int over Python's 4300-digit conversion limit
+        text = f"an integer of {value.bit_length()} bits" if isinstance(value, int) else type(value).__name__
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _real(value: object) -> float | None:
+    """``value`` as a finite float, or None (a bool, a non-number, NaN, ±inf, an int beyond the float range)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:
+        return None
+    return number if math.isfinite(number) else None
 
 
 def _positive(value: object, source: str, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-        raise SystemError_(source, where, "a positive number", repr(value))
-    return float(value)
+    number = _real(value)
+    if number is None:
+        raise SystemError_(source, where, "a finite positive number", _show(value))
+    if not number > 0:
+        raise SystemError_(source, where, "a positive number", _show(value))
+    return number
 
 
-MAX_STEPS = 10**9  # macro steps of one run: beyond, the result table alone would not fit in memory
+def _count(value: object, source: str, where: str, low: int, high: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise SystemError_(source, where, f"an integer from {low} to {high}", _show(value))
+    return value
+
+
+def check_name(name: object, source: str, where: str, what: str = "an identifier") -> str:
+    """A component or system name: a letter, then letters, digits or ``_`` (at most 64 characters)."""
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        raise SystemError_(source, where, f"{what} ([A-Za-z][A-Za-z0-9_]*, at most 64 characters)", _show(name))
+    return name
+
+
+def check_variable(name: object, source: str, where: str) -> str:
+    """An FMU variable name: 1–256 characters, no control characters, no surrounding white space."""
+    if not isinstance(name, str) or not _VARIABLE.fullmatch(name) or name != name.strip():
+        raise SystemError_(
+            source,
+            where,
+            "a variable name (1-256 characters, no control characters or surrounding spaces)",
+            _show(name),
+        )
+    return name
+
+
+def split_endpoint(endpoint: object, components: object, source: str, where: str) -> tuple[str, str]:
+    """``'component.variable'`` split and checked: a declared component, a valid variable name."""
+    if not isinstance(endpoint, str) or "." not in endpoint:
+        raise SystemError_(source, where, "'component.variable'", _show(endpoint))
+    comp, var = endpoint.split(".", 1)
+    if comp not in components:  # type: ignore[operator]
+        names = ", ".join(components)  # type: ignore[call-overload]
+        raise SystemError_(source, where, f"a declared component (one of {names})", _show(comp))
+    check_variable(var, source, where)
+    return comp, var
 
 
 def whole_steps(step: float, stop_time: float, source: str, where: str) -> int:
@@ -90,11 +157,13 @@ def whole_steps(step: float, stop_time: float, source: str, where: str) -> int:
 
     A stop time between two communication points is refused rather than rounded (0.01 s at 0.7 ms would
     otherwise stop at 0.0098 s)."""
-    if not (math.isfinite(step) and math.isfinite(stop_time)):
-        raise SystemError_(source, where, "a finite step and stop time", f"step {step!r}, stop_time {stop_time!r}")
+    if not (math.isfinite(step) and math.isfinite(stop_time) and step > 0 and stop_time > 0):
+        raise SystemError_(
+            source, where, "a finite positive step and stop time", f"step {step!r}, stop_time {stop_time!r}"
+        )
     ratio = stop_time / step
     if not ratio <= MAX_STEPS:
-        raise SystemError_(source, where, f"at most {MAX_STEPS} macro steps", f"{ratio:.3g}")
+        raise SystemError_(source, where, f"at most {MAX_STEPS} macro steps (stop_time / step)", f"{ratio:.3g}")
     steps = round(ratio)
     if steps < 1 or abs(ratio - steps) > 1e-9 * max(steps, 1):
         raise SystemError_(
@@ -109,7 +178,7 @@ def whole_steps(step: float, stop_time: float, source: str, where: str) -> int:
 def parse_system(doc: object, source: str, base: Path) -> System:
     """Build a :class:`System` from the parsed YAML mapping."""
     if not isinstance(doc, dict):
-        raise SystemError_(source, "<root>", "a mapping")
+        raise SystemError_(source, "<root>", "a mapping", type(doc).__name__)
     allowed = {
         "name",
         "step",
@@ -125,78 +194,89 @@ def parse_system(doc: object, source: str, base: Path) -> System:
     }
     for key in doc:
         if key not in allowed:
-            raise SystemError_(source, str(key), "one of " + ", ".join(sorted(allowed)), "unknown key")
-    name = doc.get("name", Path(source).stem)
-    if not isinstance(name, str) or not _NAME.match(name):
-        raise SystemError_(source, "name", "an identifier", repr(name))
+            raise SystemError_(source, _one_line(str(key)), "one of " + ", ".join(sorted(allowed)), "unknown key")
+    name = check_name(doc.get("name", Path(source).stem), source, "name")
     step = _positive(doc.get("step"), source, "step")
     stop = _positive(doc.get("stop_time"), source, "stop_time")
     whole_steps(step, stop, source, "stop_time")
     algorithm = doc.get("algorithm", "gauss-seidel")
-    if algorithm not in ALGORITHMS:
-        raise SystemError_(source, "algorithm", " or ".join(ALGORITHMS), repr(algorithm))
+    if not isinstance(algorithm, str) or algorithm not in ALGORITHMS:
+        raise SystemError_(source, "algorithm", " or ".join(ALGORITHMS), _show(algorithm))
     raw = doc.get("components")
     if not isinstance(raw, dict) or not raw:
-        raise SystemError_(source, "components", "a non-empty mapping name -> {fmu, parameters, every}")
+        raise SystemError_(
+            source, "components", "a non-empty mapping name -> {fmu, parameters, every}", type(raw).__name__
+        )
     comps: dict[str, ComponentSpec] = {}
     for cname, spec in raw.items():
-        where = f"components.{cname}"
-        if not isinstance(cname, str) or not _NAME.match(cname):
-            raise SystemError_(source, where, "a component name that is an identifier")
+        where = f"components.{_one_line(str(cname))}"
+        check_name(cname, source, where, "a component name that is an identifier")
         if not isinstance(spec, dict) or "fmu" not in spec:
-            raise SystemError_(source, where, "a mapping with 'fmu'")
+            raise SystemError_(source, where, "a mapping with 'fmu'", _show(spec))
         for key in spec:
             if key not in ("fmu", "parameters", "every"):
-                raise SystemError_(source, f"{where}.{key}", "fmu, parameters or every", "unknown key")
-        path = (base / str(spec["fmu"])).resolve()
-        if not path.is_file():
+                raise SystemError_(source, f"{where}.{_one_line(str(key))}", "fmu, parameters or every", "unknown key")
+        fmu = spec["fmu"]
+        if not isinstance(fmu, str) or not fmu or _TEXT_CONTROL.search(fmu) or "\n" in fmu or "\r" in fmu:
+            raise SystemError_(source, f"{where}.fmu", "a file path (text without control characters)", _show(fmu))
+        try:
+            path = (base / fmu).resolve()
+            exists = path.is_file()
+        except (OSError, ValueError, RuntimeError) as exc:  # a name too long, a symlink loop
+            raise SystemError_(source, f"{where}.fmu", "an existing .fmu file", f"{fmu!r} ({exc})") from None
+        if not exists:
             raise SystemError_(source, f"{where}.fmu", "an existing .fmu file", str(path))
-        params = spec.get("parameters", {}) or {}
+        params = spec.get("parameters", {})
+        if params is None:
+            params = {}
         if not isinstance(params, dict):
-            raise SystemError_(source, f"{where}.parameters", "a mapping variable -> number")
+            raise SystemError_(source, f"{where}.parameters", "a mapping variable -> number", _show(params))
         clean: dict[str, float] = {}
         for pname, value in params.items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise SystemError_(source, f"{where}.parameters.{pname}", "a number", repr(value))
-            clean[str(pname)] = float(value)
-        every = spec.get("every", 1)
-        if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-            raise SystemError_(source, f"{where}.every", "a positive integer", repr(every))
+            check_variable(pname, source, f"{where}.parameters")
+            number = _real(value)
+            if number is None:
+                raise SystemError_(source, f"{where}.parameters.{pname}", "a finite number", _show(value))
+            clean[pname] = number
+        every = _count(spec.get("every", 1), source, f"{where}.every", 1, MAX_STEPS)
         comps[cname] = ComponentSpec(cname, path, clean, every)
+    raw_conns = doc.get("connections", [])
+    if raw_conns is None:
+        raw_conns = []
+    if not isinstance(raw_conns, list):
+        raise SystemError_(source, "connections", "a list of [from 'comp.output', to 'comp.input']", _show(raw_conns))
     conns = []
-    for k, entry in enumerate(doc.get("connections", []) or []):
+    for k, entry in enumerate(raw_conns):
         where = f"connections[{k}]"
         if not isinstance(entry, (list, tuple)) or len(entry) != 2:
-            raise SystemError_(source, where, "[from 'comp.output', to 'comp.input']", repr(entry))
-        s, sv = _split(entry[0], source, where)
-        d, dv = _split(entry[1], source, where)
-        for c in (s, d):
-            if c not in comps:
-                raise SystemError_(source, where, f"a declared component (one of {', '.join(comps)})", c)
+            raise SystemError_(source, where, "[from 'comp.output', to 'comp.input']", _show(entry))
+        s, sv = split_endpoint(entry[0], comps, source, where)
+        d, dv = split_endpoint(entry[1], comps, source, where)
         conns.append(Connection(s, sv, d, dv))
-    targets = [(c.dst, c.dst_var) for c in conns]
-    dup = {t for t in targets if targets.count(t) > 1}
-    if dup:
-        t = sorted(dup)[0]
+    twice = [t for t, n in Counter((c.dst, c.dst_var) for c in conns).items() if n > 1]
+    if twice:
+        t = sorted(twice)[0]
         raise SystemError_(source, "connections", "each input fed by one output only", f"{t[0]}.{t[1]} twice")
     tol = _positive(doc.get("loop_tolerance", 1e-10), source, "loop_tolerance")
-    iters = doc.get("loop_iterations", 0)
-    if isinstance(iters, bool) or not isinstance(iters, int) or iters < 0:
-        raise SystemError_(source, "loop_iterations", "a non-negative integer", repr(iters))
-    record = doc.get("record", []) or []
-    if not isinstance(record, list) or not all(isinstance(r, str) and "." in r for r in record):
-        raise SystemError_(source, "record", "a list of 'component.variable'", repr(record))
-    for r in record:
-        if r.split(".", 1)[0] not in comps:
-            raise SystemError_(source, "record", f"a declared component (one of {', '.join(comps)})", r)
+    iters = _count(doc.get("loop_iterations", 0), source, "loop_iterations", 0, MAX_LOOP_ITERATIONS)
+    record = doc.get("record", [])
+    if record is None:
+        record = []
+    if not isinstance(record, list):
+        raise SystemError_(source, "record", "a list of 'component.variable'", _show(record))
+    for k, r in enumerate(record):
+        split_endpoint(r, comps, source, f"record[{k}]")
     description = doc.get("description", "")
     if description is None:
         description = ""
     if not isinstance(description, str):
-        raise SystemError_(source, "description", "a text", repr(description))
+        raise SystemError_(source, "description", "a text", _show(description))
+    bad = _TEXT_CONTROL.search(description)
+    if bad:
+        raise SystemError_(source, "description", "a text without control characters", _show(bad.group()))
     solver = doc.get("loop_solver", "newton")
-    if solver not in LOOP_SOLVERS:
-        raise SystemError_(source, "loop_solver", " or ".join(LOOP_SOLVERS), repr(solver))
+    if not isinstance(solver, str) or solver not in LOOP_SOLVERS:
+        raise SystemError_(source, "loop_solver", " or ".join(LOOP_SOLVERS), _show(solver))
     return System(
         name,
         comps,
@@ -213,13 +293,117 @@ def parse_system(doc: object, source: str, base: Path) -> System:
     )
 
 
+def read_text(path: str | Path, source: str | None = None, what: str = "system file") -> str:
+    """The UTF-8 text of a regular file of at most :data:`MAX_SYSTEM_BYTES` (at most that + 1 bytes are read;
+    a FIFO, a device or a directory is refused without blocking; a UTF-8 byte order mark is dropped)."""
+    source = source or str(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except FileNotFoundError:
+        raise SystemError_(source, "<file>", f"an existing {what}") from None
+    except (OSError, ValueError) as exc:
+        raise SystemError_(source, "<file>", f"a readable {what}", getattr(exc, "strerror", None) or str(exc)) from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        kind = "a directory" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode) else "a special file"
+        raise SystemError_(source, "<file>", f"a regular {what}", kind)
+    with os.fdopen(fd, "rb") as fh:
+        try:
+            data = fh.read(MAX_SYSTEM_BYTES + 1)
+        except OSError as exc:
+            raise SystemError_(source, "<file>", f"a readable {what}", exc.strerror or str(exc)) from None
+    if len(data) > MAX_SYSTEM_BYTES:
+        raise SystemError_(source, "<file>", f"at most {MAX_SYSTEM_BYTES} bytes", "a larger file")
+    return decode_utf8(data, source)
+
+
+def decode_utf8(data: bytes, source: str) -> str:
+    """``data`` as UTF-8 text (a leading byte order mark dropped); UTF-16/32, NUL bytes, bad bytes refused."""
+    if data.startswith((b"\xff\xfe", b"\xfe\xff", b"\x00\x00\xfe\xff")):
+        raise SystemError_(source, "<file>", "UTF-8 text", "a UTF-16/UTF-32 byte order mark")
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        raise SystemError_(source, "<file>", "UTF-8 text", f"a NUL byte at offset {nul} (UTF-16?)")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SystemError_(
+            source, "<file>", "UTF-8 text", f"byte 0x{data[exc.start]:02x} at offset {exc.start}"
+        ) from None
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, with YAML 1.2 floats (``1e-3`` is a number, not a string)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def load_yaml(text: str, source: str) -> object:
+    """Parse one YAML document safely: at most :data:`MAX_YAML_DEPTH` levels and :data:`MAX_YAML_NODES` nodes,
+    unique keys in every mapping (a repeated key is refused, not silently replaced)."""
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_nodes(node, source)
+        return loader.construct_document(node)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise SystemError_(source, "<yaml>", "valid YAML", f"{problem}{where}") from None
+    except SystemError_:
+        raise
+    except RecursionError:
+        raise SystemError_(source, "<yaml>", f"at most {MAX_YAML_DEPTH} levels of nesting", "deeper") from None
+    except ValueError as exc:  # an integer literal over Python's 4300-digit limit, a bad date
+        raise SystemError_(source, "<yaml>", "valid YAML values", str(exc).splitlines()[0][:100]) from None
+    finally:
+        loader.dispose()
+
+
+def _check_nodes(root: yaml.Node, source: str) -> None:
+    """Depth, node count and unique keys of a composed YAML document (iteratively: no recursion)."""
+    todo: list[tuple[yaml.Node, str, int]] = [(root, "", 0)]
+    visited = 0
+    while todo:
+        node, where, depth = todo.pop()
+        visited += 1
+        if visited > MAX_YAML_NODES:
+            raise SystemError_(source, "<yaml>", f"at most {MAX_YAML_NODES} nodes (aliases counted at each use)")
+        if depth > MAX_YAML_DEPTH:
+            raise SystemError_(source, where or "<root>", f"at most {MAX_YAML_DEPTH} levels of nesting", "deeper")
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[object, int] = {}
+            for key, value in node.value:
+                label = key.value if isinstance(key, yaml.ScalarNode) else None
+                if label is not None and key.tag != "tag:yaml.org,2002:merge":
+                    if label in seen:
+                        raise SystemError_(
+                            source,
+                            _one_line(f"{where}.{label}" if where else str(label)),
+                            "unique keys in a mapping",
+                            f"{label!r} twice (lines {seen[label]} and {key.start_mark.line + 1})",
+                        )
+                    seen[label] = key.start_mark.line + 1
+                todo.append((key, where, depth + 1))
+                todo.append((value, f"{where}.{label}" if where else str(label), depth + 1))
+        elif isinstance(node, yaml.SequenceNode):
+            for k, item in enumerate(node.value):
+                todo.append((item, f"{where}[{k}]", depth + 1))
+
+
 def load_yaml_system(path: Path) -> System:
     """Load a compact YAML system (``.yaml``/``.yml``); see :func:`cosim.load.load_system` for every format."""
     source = str(path)
-    if not path.is_file():
-        raise SystemError_(source, "<file>", "an existing system file")
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise SystemError_(source, "<yaml>", "valid YAML", str(getattr(exc, "problem", exc))) from None
+    doc = load_yaml(read_text(path, source), source)
     return parse_system(doc, source, path.parent)

@@ -27,12 +27,13 @@ MODELGEN_LAYERS = (
 )
 # cosim: the co-simulation core, then the analysis and reporting on top of it, then the command line
 COSIM_LAYERS = (
+    ("cosim.files",),
     ("cosim.system",),
     ("cosim.ssp", "cosim.master"),
     ("cosim.load", "cosim.results", "cosim"),
     ("cosim.analysis",),
-    ("cosim.verify",),
-    ("cosim.cli", "cosim.__main__"),
+    ("cosim.verify", "cosim.sweep"),
+    ("cosim.cli", "cosim.sweep_cli", "cosim.__main__"),
 )
 
 
