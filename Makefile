@@ -13,7 +13,7 @@ PRECISION ?= $(if $(filter cortex-m4f,$(TARGET)),single,double)
 EXPORT_LIB := $(if $(filter teleop_%,$(CONTROLLER)),,$(basename $(notdir $(ROBOT)))_)$(CONTROLLER)
 EXPORT := generated/export/$(EXPORT_LIB)-$(TARGET)-$(PRECISION)
 
-.PHONY: demo test test-slow lint bench bench-export generate teleop-fmus cosim check check-fmus export dist clean
+.PHONY: demo test test-slow mutants sweep lint bench bench-export generate teleop-fmus cosim check check-fmus export dist clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,14 @@ test: $(STAMP)
 ## test-slow: the long-running tests only
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(WORKERS) -m slow
+
+## sweep: example sweep (1), scenario (d) with wave variables over delay and wave impedance (examples/sweeps/)
+sweep: teleop-fmus $(STAMP)
+	$(BIN)/cosim sweep examples/sweeps/wave_delay.yaml
+
+## mutants: mutation testing of the C templates (a sample of 12 mutants per template; tools/mutants.py)
+mutants: $(STAMP)
+	$(BIN)/python tools/mutants.py --limit 12
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

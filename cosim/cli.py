@@ -10,7 +10,9 @@
 * ``cosim report [--systems DIR] [--out DIR] [--only NAME ...]``: runs every scenario of DIR
   (default ``examples/systems``) whose FMUs exist and writes results, plots and ``report.md``;
 * ``cosim check [--only NAME ...] [--quick] [--fmus DIR] [--robots DIR] [--out DIR]``: the verification checks
-  (:mod:`cosim.verify`): one line per check, ``DIR/check.md`` with figures; exit 1 if one fails.
+  (:mod:`cosim.verify`): one line per check, ``DIR/check.md`` with figures; exit 1 if one fails;
+* ``cosim sweep SYSTEM|SWEEPFILE --param COMP.NAME=VALUES ... [--design grid|random|lhs] [--samples N]
+  [--seed S] [--workers K] [--scheduler ADDRESS] [--out DIR]``: a design sweep on Dask (:mod:`cosim.sweep`).
 
 Exit status 0 on success, 1 if an FMU failed (or a scenario of the report failed, or one asked for
 with ``--only`` was skipped), 2 for bad input (one line on stderr: file, field, expectation).
@@ -141,7 +143,12 @@ def _main(argv: Sequence[str] | None = None) -> int:
     )
     chk_p.add_argument("--no-figures", action="store_true", help="no PNG figures")
     chk_p.add_argument("--list", action="store_true", help="list the groups and exit")
+    from . import sweep_cli  # the design sweeps on Dask (imports dask only when a sweep runs)
+
+    sweep_cli.add_parser(sub)
     args = parser.parse_args(argv)
+    if args.command == "sweep":
+        return sweep_cli.main(args)
     if args.command == "check":
         return _check(args)
     if args.command == "plot":

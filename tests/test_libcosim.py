@@ -30,6 +30,10 @@ SYSTEMS = ROOT / "examples" / "systems"
 # scenario → (stop time compared, the body states compared)
 LOOP_FREE = {
     "planar2_slotine_li": (5.0, ["plant.q[1]", "plant.q[2]", "plant.qd[1]", "plant.qd[2]", "controller.theta_hat[5]"]),
+    "planar2_robust_sigma": (
+        5.0,
+        ["plant.q[1]", "plant.q[2]", "plant.qd[1]", "plant.qd[2]", "controller.theta_hat[3]"],
+    ),
     "teleop_d_force_reflection": (5.0, ["master.x_m", "master.v_m", "slave.x_s", "slave.v_s"]),
     "teleop_d_wave": (2.0, ["master.x_m", "master.v_m", "slave.x_s", "slave.v_s"]),
     "teleop_e_two_link_slave": (
@@ -69,6 +73,7 @@ def tree(tmp_path_factory) -> Path:
     for comp in (
         plant_component(models),
         controller_component(models, "slotine_li"),
+        controller_component(models, "robust_sigma"),
         trajectory_component("sine", 2, name="planar2_trajectory"),
     ):
         build_fmu(comp, 2, planar / f"{comp.model_identifier}.fmu")

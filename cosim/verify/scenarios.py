@@ -149,6 +149,24 @@ def _planar2_slotine_li(system: System, result: Result) -> list[Check]:
     ]
 
 
+def _planar2_robust_sigma(system: System, result: Result) -> list[Check]:
+    """The switching σ of Eq. (19), recomputed from the recorded θ̂ and the law's M and σ0: 0 inside the ball
+    ‖θ̂‖ < M, σ0 (‖θ̂‖/M − 1) up to 2M, σ0 beyond."""
+    theta = np.column_stack([_column(result, f"controller.theta_hat[{k}]") for k in range(1, 10)])
+    bound, sigma0 = value(system, "controller", "M_bound"), value(system, "controller", "sigma0")
+    norm = np.linalg.norm(theta, axis=1)
+    expected = np.where(norm < bound, 0.0, np.where(norm < 2 * bound, sigma0 * (norm / bound - 1), sigma0))
+    return [
+        at_most(
+            f"{system.name}.sigma_switching",
+            "σ = σ(‖θ̂‖) of Eq. (19): zero while ‖θ̂‖ < M, σ0 (‖θ̂‖/M − 1) up to 2M, σ0 beyond",
+            float(np.abs(_column(result, "controller.sigma") - expected).max()),
+            1e-12 * sigma0,
+            "the same formula from the recorded estimates: rounding only",
+        )
+    ]
+
+
 def _slotine_li_dissipation(system: System, result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, V, sᵀ K_D s) of a Slotine–Li controller with any number of joints (its recorded s[1], s[2], …)."""
     joints = range(1, 1 + sum(1 for name in result.names if name.startswith("controller.s[")))
@@ -459,6 +477,7 @@ def _teleop_d_wave(system: System, result: Result) -> list[Check]:
 #: scenario (system) name -> its claims
 CLAIMS: dict[str, Callable[[System, Result], list[Check]]] = {
     "planar2_slotine_li": _planar2_slotine_li,
+    "planar2_robust_sigma": _planar2_robust_sigma,
     "teleop_a_adaptive": _teleop_a,
     "teleop_b_jumping": _teleop_b,
     "teleop_c_disturbed": _teleop_c_disturbed,

@@ -1,0 +1,192 @@
+"""Mutation testing of the C templates: which small deliberate bugs does the test suite miss?
+
+    python tools/mutants.py [--only NAME ...] [--limit N] [--list] [--jobs J]
+
+For each template of :data:`TARGETS`, every line of C code (comments, preprocessor lines and string literals
+left alone) yields the mutants of :data:`OPERATORS` that apply to it: a relational operator turned into its
+neighbour (``>=`` → ``>``), an arithmetic or logical operator swapped, a small integer constant changed, an
+error status returned as success.  Each mutant is applied, one at a time, to a copy of the repository (the
+working tree is never touched), and the tests that cover that template are run against the copy
+(``PYTHONPATH`` puts the copy's packages first).  A mutant the tests do not fail on *survives*; the run prints
+every survivor (file, line, the change) and a table per template, and exits 1 if any survives in a template
+marked ``strict`` (the FMI layer, the channel, the plant: none may survive there).  Mutants shown to change
+nothing observable are listed in :data:`EQUIVALENT` with the reason, and reported as such.
+
+A full run takes hours (each mutant rebuilds FMUs); ``--limit`` samples the mutants of each template evenly,
+``--only`` picks templates by name.  ``make mutants`` runs a sample.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: name → (template, the tests that cover it, strict: no survivor allowed)
+TARGETS: dict[str, tuple[str, tuple[str, ...], bool]] = {
+    "channel": (
+        "templates/models/channel/channel.c.j2",
+        ("tests/test_channel_boundaries.py", "tests/test_channel_fmu.py"),
+        True,
+    ),
+    "plant": (
+        "templates/models/manipulator/plant.c.j2",
+        ("tests/test_plant_fmu.py", "tests/test_plant_h1.py", "tests/test_fmu_step_bounds.py"),
+        True,
+    ),
+    "fmu_core": (
+        "templates/fmu/fmu_core.c",
+        ("tests/test_plant_fmu.py", "tests/test_fmu_step_bounds.py", "tests/test_channel_fmu.py"),
+        True,
+    ),
+    "slotine_li": (
+        "templates/models/manipulator/slotine_li.c.j2",
+        ("tests/test_controller_fmus.py",),
+        False,
+    ),
+    "four_channel": (
+        "templates/models/teleop/four_channel.c.j2",
+        ("tests/test_teleop_controllers.py", "tests/test_scenario_f.py"),
+        False,
+    ),
+}
+
+#: (name, pattern, replacement): applied to one occurrence at a time
+OPERATORS: tuple[tuple[str, str, str], ...] = (
+    ("ge→gt", r">=", ">"),
+    ("gt→ge", r"(?<![->])>(?![>=])", ">="),
+    ("le→lt", r"<=", "<"),
+    ("lt→le", r"(?<!<)<(?![<=])", "<="),
+    ("eq→ne", r"==", "!="),
+    ("ne→eq", r"!=", "=="),
+    ("and→or", r"&&", "||"),
+    ("or→and", r"\|\|", "&&"),
+    ("plus→minus", r"(?<=\s)\+(?=\s)", "-"),
+    ("minus→plus", r"(?<=\s)-(?=\s)", "+"),
+    ("times→div", r"(?<=\s)\*(?=\s)", "/"),
+    ("one→two", r"(?<![\w.])1(?![\w.])", "2"),
+    ("two→one", r"(?<![\w.])2(?![\w.])", "1"),
+    ("error→ok", r"\bFMU_ERROR\b", "FMU_OK"),
+)
+
+#: mutants that change no observable behaviour, with the reason: (target, operator, the line before, stripped)
+EQUIVALENT: dict[tuple[str, str, str], str] = {
+    (
+        "channel",
+        "gt→ge",
+        "if (rec[0] + rec[1] <= threshold && rec[0] > r.stamp) {",
+    ): "a buffered record with the stamp of the sample already shown is that same sample: the same values",
+}
+
+_SKIP = re.compile(r"^\s*(#|/\*|\*|//|\{#|\{%|$)")
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
+
+
+@dataclass(frozen=True)
+class Mutant:
+    target: str
+    line: int  # 1-based
+    operator: str
+    before: str
+    after: str
+
+
+def mutants(name: str) -> list[Mutant]:
+    """Every mutant of target ``name`` (see the module docstring)."""
+    template = TARGETS[name][0]
+    out = []
+    for number, text in enumerate((ROOT / template).read_text().splitlines(), start=1):
+        if _SKIP.match(text) or "{{" in text:
+            continue
+        code = text.split("//")[0].split("/*")[0]
+        masked = _STRING.sub(lambda m: "\0" * len(m.group()), code)
+        for op, pattern, replacement in OPERATORS:
+            for m in re.finditer(pattern, masked):
+                after = text[: m.start()] + replacement + text[m.end() :]
+                out.append(Mutant(name, number, op, text, after))
+    return out
+
+
+def _sample(items: list[Mutant], limit: int | None) -> list[Mutant]:
+    if limit is None or len(items) <= limit:
+        return items
+    stride = len(items) / limit
+    return [items[int(k * stride)] for k in range(limit)]
+
+
+def _copy_repository(dest: Path) -> None:
+    ignore = shutil.ignore_patterns(".venv", ".git", "generated", "__pycache__", "*.egg-info", ".ruff_cache")
+    shutil.copytree(ROOT, dest, ignore=ignore, symlinks=True)
+
+
+def survives(mutant: Mutant, work: Path) -> bool:
+    """Apply ``mutant`` in a fresh copy under ``work`` and run its tests there: True if they all pass."""
+    copy = work / f"{mutant.target}-{mutant.line}-{mutant.operator}".replace("→", "-")
+    _copy_repository(copy)
+    template = copy / TARGETS[mutant.target][0]
+    lines = template.read_text().splitlines(keepends=True)
+    newline = "\n" if lines[mutant.line - 1].endswith("\n") else ""
+    lines[mutant.line - 1] = mutant.after + newline
+    template.write_text("".join(lines))
+    env = {**os.environ, "PYTHONPATH": str(copy)}
+    tests = [str(copy / t) for t in TARGETS[mutant.target][1]]
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:logging", *tests],
+        cwd=copy,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    shutil.rmtree(copy, ignore_errors=True)
+    return proc.returncode == 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--only", nargs="*", choices=sorted(TARGETS), help="templates to mutate (default: all)")
+    parser.add_argument("--limit", type=int, help="at most N mutants per template, sampled evenly")
+    parser.add_argument("--jobs", type=int, default=1, help="mutants tested at once (default 1)")
+    parser.add_argument("--list", action="store_true", help="list the mutants, run nothing")
+    args = parser.parse_args(argv)
+    names = args.only or sorted(TARGETS)
+    chosen = {name: _sample(mutants(name), args.limit) for name in names}
+    if args.list:
+        for name, items in chosen.items():
+            for m in items:
+                print(f"{TARGETS[name][0]}:{m.line}: {m.operator}: {m.after.strip()}")
+        return 0
+    failed_strict = False
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="mutants-") as tmp:
+        for name, items in chosen.items():
+            with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
+                results = list(pool.map(lambda m: survives(m, Path(tmp)), items))
+            alive = [m for m, survived in zip(items, results) if survived]
+            equivalent = [m for m in alive if (m.target, m.operator, m.before.strip()) in EQUIVALENT]
+            survivors = [m for m in alive if m not in equivalent]
+            for m in equivalent:
+                reason = EQUIVALENT[m.target, m.operator, m.before.strip()]
+                print(f"equivalent {TARGETS[name][0]}:{m.line}: {m.operator}: {m.before.strip()}  ({reason})")
+            for m in survivors:
+                print(f"SURVIVED {TARGETS[name][0]}:{m.line}: {m.operator}: {m.before.strip()}  →  {m.after.strip()}")
+            killed = len(items) - len(alive)
+            rows.append((name, len(mutants(name)), len(items), killed, len(equivalent), len(survivors)))
+            failed_strict |= TARGETS[name][2] and bool(survivors)
+    print(f"\n{'template':<14}{'mutants':>9}{'run':>6}{'killed':>8}{'equivalent':>12}{'survived':>10}")
+    for name, total, run, killed, same, alive in rows:
+        print(f"{name:<14}{total:>9}{run:>6}{killed:>8}{same:>12}{alive:>10}")
+    return 1 if failed_strict else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
