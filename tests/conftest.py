@@ -33,3 +33,25 @@ def check_fmus(tmp_path_factory) -> Path:
 
 #: the robots whose FMUs ``cosim check`` co-simulates (``make check-fmus`` builds the same)
 CHECK_ROBOTS = ("planar2", "planar2_motors", "planar2_sine", "rotor1")
+
+
+def build_scenario_a_fmus(out: Path, extra: dict | None = None) -> Path:
+    """The FMI 2 FMUs of scenario (a) (examples/systems/teleop_a_adaptive.yaml) built into ``out`` under the file
+    names the system gives them, plus ``extra`` ({file stem: component}); returns ``out``."""
+    from modelgen.fmu.bodies import slave_component
+    from modelgen.fmu.build import build_fmu
+    from modelgen.fmu.environment import environment_component
+    from modelgen.fmu.operator import human_operator_component
+    from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
+
+    comps = {
+        "teleop_operator_sine": human_operator_component("sine"),
+        "teleop_master_force_design": master_force_design_component(),
+        "teleop_adaptive_slave": teleop_controller_component("adaptive"),
+        "teleop_slave_ft": slave_component(feedthrough=True),
+        "teleop_environment_constant": environment_component("constant"),
+        **(extra or {}),
+    }
+    for name, comp in comps.items():
+        build_fmu(comp, 2, out / f"{name}.fmu")
+    return out

@@ -33,15 +33,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, build_scenario_a_fmus
 
 import cosim
 from cosim.master import DivergenceError
 from cosim.ssp import write_ssd, write_ssp
 from cosim.system import MAX_STEPS, MAX_SYSTEM_BYTES, MAX_YAML_DEPTH, MAX_YAML_NODES, load_yaml_system
-from modelgen.fmu.build import build_fmu
-from modelgen.fmu.teleop import environment_component, human_operator_component, slave_component
-from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 SYSTEM = ROOT / "examples" / "systems" / "teleop_a_adaptive.yaml"
@@ -52,15 +49,7 @@ CLI_TIMEOUT = 60
 def fmus(tmp_path_factory) -> Path:
     """The FMUs of scenario (a), built once."""
     out = tmp_path_factory.mktemp("bad_systems_fmus")
-    comps = {
-        "teleop_operator_sine": human_operator_component("sine"),
-        "teleop_master_force_design": master_force_design_component(),
-        "teleop_adaptive_slave": teleop_controller_component("adaptive"),
-        "teleop_slave_ft": slave_component(feedthrough=True),
-        "teleop_environment_constant": environment_component("constant"),
-    }
-    for name, comp in comps.items():
-        build_fmu(comp, 2, out / f"{name}.fmu")
+    build_scenario_a_fmus(out)
     return out
 
 

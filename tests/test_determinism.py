@@ -12,13 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, build_scenario_a_fmus
 
 import cosim
-from modelgen.fmu.build import build_fmu
 from modelgen.fmu.channel import channel_component
-from modelgen.fmu.teleop import environment_component, human_operator_component, slave_component
-from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 
@@ -27,16 +24,7 @@ pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 def jittery_system(tmp_path_factory) -> Path:
     """Scenario (a) with a lossy, jittery channel (seeded) between the master and the slave controller."""
     tmp = tmp_path_factory.mktemp("determinism")
-    comps = {
-        "teleop_operator_sine": human_operator_component("sine"),
-        "teleop_master_force_design": master_force_design_component(),
-        "teleop_adaptive_slave": teleop_controller_component("adaptive"),
-        "teleop_slave_ft": slave_component(feedthrough=True),
-        "teleop_environment_constant": environment_component("constant"),
-        "channel_delay": channel_component(),
-    }
-    for name, comp in comps.items():
-        build_fmu(comp, 2, tmp / f"{name}.fmu")
+    build_scenario_a_fmus(tmp, {"channel_delay": channel_component()})
     doc = yaml.safe_load((ROOT / "examples" / "systems" / "teleop_a_adaptive.yaml").read_text())
     for spec in doc["components"].values():
         spec["fmu"] = str(tmp / Path(spec["fmu"]).name)

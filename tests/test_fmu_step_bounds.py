@@ -1,10 +1,10 @@
 """Every FMU that integrates internally bounds the work of one doStep: a communication step that needs more than
-1e6 RK4 sub-steps of its ``solver_step`` (or of the adaptive law's stable step) is refused with an error status
+1e5 RK4 sub-steps of its ``solver_step`` (or of the adaptive law's stable step) is refused with an error status
 and a log message, before anything changes, instead of running for minutes (h = 0.1 s at solver_step 1e-9 took
 47 s), hanging (h = 1e9 s, or solver_step 1e-13) or overflowing ``(long)ceil(h / solver_step)``.
 
 Each kind is checked in FMI 2 and 3: the refused step leaves the outputs as they were; the largest accepted
-step is exactly 1e6 sub-steps (1e6 · solver_step); a NaN or infinite step is refused as well.
+step is exactly 1e5 sub-steps (1e5 · solver_step); a NaN or infinite step is refused as well.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from modelgen.fmu.robot_models import RobotModels
 from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
-LIMIT = 1_000_000
+LIMIT = 100_000
 
 # kind → (builder, inputs that make it move, an output to watch)
 KINDS = {
@@ -69,7 +69,7 @@ def _fresh(fmus, kind: str, version: int, solver_step: float) -> FmuDriver:
 
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("kind", sorted(KINDS))
-def test_one_dostep_is_bounded_to_a_million_substeps(fmus, kind, version, capsys):
+def test_one_dostep_is_bounded_to_1e5_substeps(fmus, kind, version, capsys):
     """Each too-large, infinite or NaN step on its own instance: refused, logged, the state unchanged."""
     watched = KINDS[kind][2]
     reference = _fresh(fmus, kind, version, 1e-3)
@@ -82,7 +82,7 @@ def test_one_dostep_is_bounded_to_a_million_substeps(fmus, kind, version, capsys
         assert _refused(d, h), (kind, h)
         log = capsys.readouterr().out
         if math.isfinite(h):
-            assert "more than 1e6 RK4 sub-steps" in log, log
+            assert "more than 1e5 RK4 sub-steps" in log, log
         else:
             assert "must be positive and finite" in log, log
         np.testing.assert_array_equal(d.get([watched]), before)  # the refused step changed nothing
@@ -100,13 +100,13 @@ def test_a_tiny_solver_step_is_refused_not_ignored(fmus, kind, version, capsys):
         d.set(inputs)
         capsys.readouterr()
         assert _refused(d, 1e-3), solver_step
-        assert "more than 1e6 RK4 sub-steps" in capsys.readouterr().out
+        assert "more than 1e5 RK4 sub-steps" in capsys.readouterr().out
         d.close()
 
 
 @pytest.mark.parametrize("kind", ["plant", "body"])
 def test_the_largest_step_accepted_is_exactly_the_limit(fmus, kind):
-    """h = 1e6 · solver_step is accepted (1e6 sub-steps); (1e6 + 1) · solver_step is refused."""
+    """h = 1e5 · solver_step is accepted (1e5 sub-steps); (1e5 + 1) · solver_step is refused."""
     _, inputs, watched = KINDS[kind]
     solver_step = 2.0**-20  # multiples of it are exact in binary
     for substeps, refused in ((LIMIT + 1, True), (LIMIT, False)):

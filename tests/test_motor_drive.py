@@ -162,3 +162,13 @@ def test_pd_joint_quick_checks_pass(check_fmus):
     printed = -j.r * run.op_end["phi"][0] / (j.K_bar * j.Kp)
     assert abs(run.e[-1, 0] - printed) > 1.0 * abs(printed)
     assert abs(run.e[-1, 0] + printed) < 1e-6 * abs(printed)
+
+
+@pytest.mark.parametrize("joint,index", [("shoulder", 1), ("elbow", 2)])
+def test_a_non_positive_armature_resistance_is_refused_naming_its_joint(fmus, capsys, joint, index):
+    """R ≤ 0 on one motor: initialisation fails with a logged error that names R of that joint (R[index]), the
+    value set, and nothing is stepped."""
+    with pytest.raises(FMICallException):
+        FmuDriver(fmus["voltage"], {f"{joint}_R": -0.5})
+    log = capsys.readouterr().out
+    assert f"the armature resistance R must be positive (R[{index}] = -0.5)" in log, log

@@ -175,3 +175,26 @@ def test_h1_on_a_rotor_is_the_linear_closed_form(fmus, version, h1_gain):
     plant.close()
     err = np.abs(np.array(got) - np.array(want)).max(axis=0)
     assert err[0] < 3e-12 and err[1] < 5e-12 and err[2] < 3e-11, err
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_zero_time_constants_are_the_static_gains(fmus, version):
+    """h1_time_constant = 0 makes H1 the static gain h1_gain (u_applied = u + h1_gain q̇: a rotor with damping
+    −h1_gain, q̇(t) = u/c + (q̇0 − u/c) e^{−c t/J} with c = −h1_gain), and h3_time_constant = 0 makes H3 no lag
+    (u_applied = u whatever h3_gain).  Both were frozen at their initial values before."""
+    J, u, qd0, T, c = 3.0 * 0.5**2 + 0.1, 2.0, 0.4, 1.0, 1.5
+    plant = Plant(
+        fmus["rotor1", version],
+        {"mass": 3.0, "qd0[1]": qd0, "h1_gain": -c, "h1_time_constant": 0.0, "h3_gain": 0.7, "h3_time_constant": 0.0},
+    )
+    plant.set({"tau[1]": u})
+    worst = np.zeros(3)
+    for k in range(1, round(T / 1e-3) + 1):
+        plant.step(1e-3)
+        t = k * 1e-3
+        qd = u / c + (qd0 - u / c) * np.exp(-c * t / J)
+        q = u / c * t + (qd0 - u / c) * J / c * (1.0 - np.exp(-c * t / J))
+        got = plant.get(["q[1]", "qd[1]", "tau_applied[1]"])
+        worst = np.maximum(worst, np.abs(got - [q, qd, u - c * qd]))
+    plant.close()
+    assert worst[0] < 1e-11 and worst[1] < 1e-11 and worst[2] < 1e-10, worst

@@ -16,12 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, build_scenario_a_fmus
 
 import cosim
-from modelgen.fmu.build import build_fmu
-from modelgen.fmu.teleop import environment_component, human_operator_component, slave_component
-from modelgen.fmu.teleop_controllers import master_force_design_component, teleop_controller_component
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 SYSTEM = ROOT / "examples" / "systems" / "teleop_a_adaptive.yaml"
@@ -33,15 +30,7 @@ DIVERGING = (1e5, 1e6)
 def system(tmp_path_factory) -> cosim.System:
     """The shipped scenario (a), its FMUs freshly built, 1 s long."""
     out = tmp_path_factory.mktemp("stiff")
-    comps = {
-        "teleop_operator_sine": human_operator_component("sine"),
-        "teleop_master_force_design": master_force_design_component(),
-        "teleop_adaptive_slave": teleop_controller_component("adaptive"),
-        "teleop_slave_ft": slave_component(feedthrough=True),
-        "teleop_environment_constant": environment_component("constant"),
-    }
-    for name, comp in comps.items():
-        build_fmu(comp, 2, out / f"{name}.fmu")
+    build_scenario_a_fmus(out)
     doc = yaml.safe_load(SYSTEM.read_text(encoding="utf-8"))
     for spec in doc["components"].values():
         spec["fmu"] = str(out / Path(spec["fmu"]).name)

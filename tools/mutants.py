@@ -85,6 +85,11 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "gt→ge",
         "if (rec[0] + rec[1] <= threshold && rec[0] > r.stamp) {",
     ): "a buffered record with the stamp of the sample already shown is that same sample: the same values",
+    (
+        "plant",
+        "one→two",
+        "if (rt_cholesky_solve(M, rhs, N) != 0) return -1;",
+    ): "every caller tests the result against 0 only",
 }
 
 _SKIP = re.compile(r"^\s*(#|/\*|\*|//|\{#|\{%|$)")

@@ -106,9 +106,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     return (fmi2Status)fmu_do_step(INSTANCE, currentCommunicationPoint, communicationStepSize);
 }
 
+/* The status inquiries: allowed once initialization started (else fmi2Error, as for every function called in
+ * a wrong state); a status kind this FMU does not provide gives fmi2Discard. */
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
     CHECK_INSTANCE(c);
-    if (s == fmi2DoStepStatus && value != NULL && fmu_allowed(INSTANCE, "fmi2GetStatus", STATES_GET)) {
+    if (!fmu_allowed(INSTANCE, "fmi2GetStatus", STATES_GET)) return fmi2Error;
+    if (s == fmi2DoStepStatus && value != NULL) {
         *value = INSTANCE->state == STATE_ERROR ? fmi2Error : fmi2OK;
         return fmi2OK;
     }
@@ -117,7 +120,8 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     CHECK_INSTANCE(c);
-    if (s == fmi2LastSuccessfulTime && value != NULL && fmu_allowed(INSTANCE, "fmi2GetRealStatus", STATES_GET)) {
+    if (!fmu_allowed(INSTANCE, "fmi2GetRealStatus", STATES_GET)) return fmi2Error;
+    if (s == fmi2LastSuccessfulTime && value != NULL) {
         *value = INSTANCE->time;
         return fmi2OK;
     }
@@ -128,12 +132,14 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
     CHECK_INSTANCE(c);
     (void)s;
     (void)value;
+    if (!fmu_allowed(INSTANCE, "fmi2GetIntegerStatus", STATES_GET)) return fmi2Error;
     return fmu_unsupported(INSTANCE, "fmi2GetIntegerStatus") == FMU_OK ? fmi2OK : fmi2Discard;
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     CHECK_INSTANCE(c);
-    if (s == fmi2Terminated && value != NULL && fmu_allowed(INSTANCE, "fmi2GetBooleanStatus", STATES_GET)) {
+    if (!fmu_allowed(INSTANCE, "fmi2GetBooleanStatus", STATES_GET)) return fmi2Error;
+    if (s == fmi2Terminated && value != NULL) {
         *value = fmi2False;
         return fmi2OK;
     }
@@ -144,6 +150,7 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     CHECK_INSTANCE(c);
     (void)s;
     (void)value;
+    if (!fmu_allowed(INSTANCE, "fmi2GetStringStatus", STATES_GET)) return fmi2Error;
     return fmu_unsupported(INSTANCE, "fmi2GetStringStatus") == FMU_OK ? fmi2OK : fmi2Discard;
 }
 
