@@ -249,7 +249,7 @@ def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] 
 
 MAX_FMU_BYTES = 1 << 30  # unpacked size limit of an FMU
 MAX_RESULT_BYTES = 1 << 31  # the result table: (macro steps + 1) x outputs read x 8 bytes
-DIVERGENCE_LIMIT = 1e12  # |value| of a recorded or exchanged output beyond which a run has diverged
+DIVERGENCE_LIMIT = 1e12  # |value| / max(1, |value at t = 0|) of an output beyond which a run has diverged
 _WATCH_EVERY = 64  # communication points between two divergence checks (the first bad value is still found)
 
 
@@ -566,19 +566,21 @@ def _compile(system, order, insts, gets, sets, into, feeds, every, profile, G, S
 
 def _watch(rows: np.ndarray, lo: int, hi: int, h: float, names: list[str], limit: float) -> None:
     """Raise a :class:`CosimError` for the first value of ``rows[lo:hi]`` (row k: t = k·h) that is not finite or
-    exceeds ``limit`` in magnitude."""
+    exceeds ``limit`` times max(1, its magnitude at t = 0) (a quantity that starts large, a Lyapunov value with a
+    tiny Γ, is judged by its growth)."""
     if hi <= lo:
         return
     block = rows[lo:hi]
     with np.errstate(invalid="ignore"):
-        good = np.abs(block) <= limit
+        bound = limit * np.maximum(1.0, np.nan_to_num(np.abs(rows[0]), nan=0.0, posinf=0.0))
+        good = np.abs(block) <= bound
     if good.all():
         return
     r, c = np.argwhere(~good)[0]
     value = block[r, c]
     raise DivergenceError(
         f"{names[c]} diverged: {value:.6g} at t = {(lo + r) * h:g} s (expected a finite value of magnitude at most "
-        f"{limit:g}; a smaller step, or a stiffer solver inside the FMU, may help)"
+        f"{bound[c]:g}; a smaller step, or a stiffer solver inside the FMU, may help)"
     )
 
 
