@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from ..master import Result, run
 from ..system import System, parse_system
 from .check import Context
@@ -28,5 +30,6 @@ def build(
 
 
 def simulate(ctx: Context, *args: object, **kwargs: object) -> Result:
-    """:func:`build` then :func:`cosim.run`."""
-    return run(build(ctx, *args, **kwargs))
+    """:func:`build` then :func:`cosim.run`, without the master's divergence stop: some checks run unstable loops
+    on purpose and measure their growth against the predicted rate (a non-finite value still stops the run)."""
+    return run(build(ctx, *args, **kwargs), divergence_limit=math.inf)
