@@ -156,7 +156,12 @@ _FMI2_LOGS: dict[int, Callable[[int, object], None]] = {}
 _FMI2_KEYS = itertools.count(1)
 
 
-def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] | None = None) -> Instance:
+def _instantiate(
+    spec: ComponentSpec,
+    start: float,
+    echo: Callable[[str], None] | None = None,
+    unpack: Callable[[ComponentSpec, str], str] | None = None,
+) -> Instance:
     where = f"{spec.name} ({spec.fmu})"
     try:
         md = read_model_description(str(spec.fmu))
@@ -171,7 +176,7 @@ def _instantiate(spec: ComponentSpec, start: float, echo: Callable[[str], None] 
             raise CosimError(f"{where}: parameters.{name}: no such variable in the FMU")
         if var.causality not in ("parameter", "input") or var.variability == "constant":
             raise CosimError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
-    unzip = _extract(spec, where)
+    unzip = (unpack or unpack_fmu)(spec, where)
     fmi3 = md.fmiVersion.startswith("3")
     log: list[str] = []
     cls = FMU3Slave if fmi3 else FMU2Slave
@@ -253,7 +258,7 @@ DIVERGENCE_LIMIT = 1e12  # |value| / max(1, |value at t = 0|) of an output beyon
 _WATCH_EVERY = 64  # communication points between two divergence checks (the first bad value is still found)
 
 
-def _extract(spec: ComponentSpec, where: str) -> str:
+def unpack_fmu(spec: ComponentSpec, where: str) -> str:
     """Unpack the FMU into a fresh temporary folder (``cosim-fmu-*``) after checking its entries
     (:func:`cosim.files.zip_problem`); the folder is removed again on any failure, KeyboardInterrupt included."""
     folder = tempfile.mkdtemp(prefix="cosim-fmu-")
@@ -611,12 +616,16 @@ def run(
     profile: bool = False,
     fmi_log: Callable[[str], None] | None = None,
     divergence_limit: float = DIVERGENCE_LIMIT,
+    unpack: Callable[[ComponentSpec, str], str] | None = None,
 ) -> Result:
     """Run ``system`` from 0 to ``stop_time``; record ``record`` (default: every connected output).
 
     With ``profile`` the time spent inside the FMUs' doStep is measured
     (``Result.step_time``), so that the master's own overhead can be told apart.  With ``fmi_log`` the FMUs are
     instantiated with logging on and every message they log is passed to it (``"<component>: [<status>] …"``).
+
+    ``unpack(spec, where)`` unpacks a component's FMU into a folder the run may delete when it ends (default
+    :func:`unpack_fmu`; :mod:`cosim.sweep` passes one that unpacks each FMU file once per process).
 
     Divergence: an output read (recorded or exchanged) that is NaN, ±inf or beyond ``divergence_limit`` in
     magnitude stops the run with a :class:`CosimError` naming the component, the variable and the time of the
@@ -638,7 +647,7 @@ def run(
     insts: dict[str, Instance] = {}
     try:
         for name, spec in system.components.items():
-            insts[name] = _instantiate(spec, 0.0, fmi_log)
+            insts[name] = _instantiate(spec, 0.0, fmi_log, unpack)
         for c in system.connections:
             insts[c.src].vr(c.src_var)
             insts[c.dst].vr(c.dst_var)

@@ -36,8 +36,7 @@ import shutil
 import sys
 import tempfile
 import threading
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
@@ -442,7 +441,8 @@ def run_one(system: System, names: Sequence[str], values: Sequence[float], setti
     bound = float(settings.get("bound", DEFAULT_BOUND))
     row: dict[str, Any] = {"status": "ok", "error": ""}
     try:
-        result = run(with_parameters(system, names, values), divergence_limit=bound)
+        unpack = unpack_once if settings.get("reuse_extraction", True) else None
+        result = run(with_parameters(system, names, values), divergence_limit=bound, unpack=unpack)
     except DivergenceError as exc:
         return {"status": "diverged", "error": _one_line(exc)}
     except CosimError as exc:
@@ -465,8 +465,6 @@ def run_one(system: System, names: Sequence[str], values: Sequence[float], setti
 _UNPACKED: dict[tuple[str, int, int], str] = {}  # (FMU path, size, mtime) -> its folder, unpacked once per process
 _CACHE_ROOT: list[str] = []
 _LOCK = threading.RLock()
-_DEPTH = [0]
-_ORIGINAL: list[Callable[..., str]] = []
 
 
 def _cache_root() -> str:
@@ -498,18 +496,21 @@ def _link_tree(src: str, dst: str) -> None:
                 shutil.copy2(a, b)
 
 
-def _extract_cached(spec: Any, where: str) -> str:
-    """cosim.master's FMU unpacking, done once per FMU file and process: later runs get a fresh folder of links."""
-    original = _ORIGINAL[0]
+def unpack_once(spec: Any, where: str) -> str:
+    """The ``unpack`` of :func:`cosim.run` for sweeps: the master's checked unpacking
+    (:func:`cosim.master.unpack_fmu`) done once per FMU file and process; every later instance gets a fresh
+    folder of links to it (the master removes that folder after the run, as it removes its own)."""
+    from .master import unpack_fmu
+
     try:
         st = os.stat(spec.fmu)
     except OSError:
-        return original(spec, where)
+        return unpack_fmu(spec, where)
     key = (str(spec.fmu), st.st_size, st.st_mtime_ns)
     with _LOCK:
         source = _UNPACKED.get(key)
         if source is None or not os.path.isdir(source):
-            folder = original(spec, where)  # the master's checks (entries, sizes) and unpacking
+            folder = unpack_fmu(spec, where)  # the master's checks (entries, sizes) and unpacking
             source = tempfile.mkdtemp(prefix="fmu-", dir=_cache_root())
             shutil.copytree(folder, source, dirs_exist_ok=True)
             _UNPACKED[key] = source
@@ -523,40 +524,15 @@ def _extract_cached(spec: Any, where: str) -> str:
     return folder
 
 
-@contextmanager
-def reused_extraction(enabled: bool = True) -> Iterator[None]:
-    """While active, :func:`cosim.run` in this process unpacks each FMU file once and gives every later instance a
-    folder of links to it (the master removes that folder after the run, as it removes its own).  Falls back to the
-    master's unpacking if its ``_extract`` hook is not there.  Nestable, thread-safe."""
-    from . import master
-
-    if not enabled or not callable(getattr(master, "_extract", None)):
-        yield
-        return
-    with _LOCK:
-        if _DEPTH[0] == 0:
-            _ORIGINAL[:] = [master._extract]
-            master._extract = _extract_cached
-        _DEPTH[0] += 1
-    try:
-        yield
-    finally:
-        with _LOCK:
-            _DEPTH[0] -= 1
-            if _DEPTH[0] == 0:
-                master._extract = _ORIGINAL[0]
-
-
 def run_batch(
     system: System, names: Sequence[str], runs: Sequence[tuple[int, Sequence[float]]], settings: Mapping
 ) -> list[dict]:
     """The task of a worker: several runs ``(run index, values)`` of the design, one row (dict) each."""
     rows = []
-    with reused_extraction(settings.get("reuse_extraction", True)):
-        for index, values in runs:
-            row = run_one(system, names, values, settings)
-            row["run"] = int(index)
-            rows.append(row)
+    for index, values in runs:
+        row = run_one(system, names, values, settings)
+        row["run"] = int(index)
+        rows.append(row)
     return rows
 
 

@@ -431,3 +431,28 @@ def test_against_a_real_scheduler_and_worker(first_sweep, wave_system, tmp_path)
         for proc in (worker, scheduler):
             if proc is not None:
                 _stop(proc)
+
+
+def test_a_worker_unpacks_each_fmu_once_and_runs_alike(wave_system, monkeypatch):
+    """run_batch (a worker's task) unpacks each FMU file once for all its runs (cosim.sweep.unpack_once through
+    cosim.run's ``unpack``), and its rows equal those of runs that unpack every time."""
+    import cosim.master as master
+
+    calls: list[str] = []
+    real = master.unpack_fmu
+
+    def counting(spec, where):
+        calls.append(str(spec.fmu))
+        return real(spec, where)
+
+    monkeypatch.setattr(master, "unpack_fmu", counting)
+    monkeypatch.setattr(sw, "_UNPACKED", {})
+    first, second = [d for d in DELAYS if d > 0][:2]
+    runs = [(0, (first, GAINS[0])), (1, (second, GAINS[0])), (2, (first, GAINS[0]))]  # three runs that start
+    reused = sw.run_batch(wave_system, PARAMS, runs, {"reuse_extraction": True, "window": WINDOW})
+    fmus = {str(c.fmu) for c in wave_system.components.values()}
+    assert sorted(calls) == sorted(fmus)  # once per FMU file, not per instance and run
+    calls.clear()
+    fresh = sw.run_batch(wave_system, PARAMS, runs, {"reuse_extraction": False, "window": WINDOW})
+    assert len(calls) == len(runs) * len(wave_system.components)
+    assert reused == fresh and reused[0] == {**reused[2], "run": 0}
