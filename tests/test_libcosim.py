@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from conftest import EXAMPLES, ROOT
 
 import cosim
@@ -45,7 +46,8 @@ LOOP_FREE = {
 
 def test_the_loop_free_scenarios_are_exactly_those_without_loop_iterations():
     for path in SYSTEMS.glob("*.yaml"):
-        assert (path.stem in LOOP_FREE) == (cosim.load_system(path.with_suffix(".ssd")).loop_iterations == 0), path
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))  # read as text: the FMUs need not be built
+        assert (path.stem in LOOP_FREE) == (doc.get("loop_iterations", 0) == 0), path
 
 
 @pytest.fixture(scope="module")

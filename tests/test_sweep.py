@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from conftest import ROOT
 
 pytest.importorskip("dask.distributed")
@@ -192,7 +193,8 @@ def wave_system(tmp_path_factory) -> System:
     fmus = tree / "generated" / "teleop" / "fmi2"
     fmus.mkdir(parents=True)
     shutil.copy(SYSTEMS / "teleop_d_wave.yaml", systems / "teleop_d_wave.yaml")
-    wanted = {c.fmu.stem for c in cosim.load_system(SYSTEMS / "teleop_d_wave.yaml").components.values()}
+    doc = yaml.safe_load((SYSTEMS / "teleop_d_wave.yaml").read_text(encoding="utf-8"))  # its FMUs need not exist
+    wanted = {Path(spec["fmu"]).stem for spec in doc["components"].values()}
     for comp in teleop_components():
         if comp.model_identifier in wanted:
             build_fmu(comp, 2, fmus / f"{comp.model_identifier}.fmu")
