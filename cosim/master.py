@@ -28,11 +28,13 @@ import ctypes
 import itertools
 import shutil
 import tempfile
+import threading
 import time as _time
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NoReturn
 
 import fmpy.fmi1 as fmi1
 import fmpy.fmi2 as fmi2
@@ -68,6 +70,7 @@ class Instance:
     unzip_dir: str = ""
     callbacks: object = None  # the FMI 2 callback struct (kept alive while the FMU lives)
     log_key: int = 0  # its key in _FMI2_LOGS
+    pool_key: tuple = ()  # its key in the InstancePool that made it (empty: not pooled)
 
     def vr(self, name: str) -> int:
         """Value reference of a variable, with a readable error."""
@@ -212,7 +215,6 @@ def _instantiate(
                 loggingOn=echo is not None,
                 logMessage=lambda _env, status, _category, message: record(status, message),
             )
-            fmu.enterInitializationMode(startTime=start)
         else:
             # the FMI 2 logger is variadic: fmpy's C proxy formats the message, then calls the Python function
             # (its one global slot then holds _fmi2_dispatch for good: see there)
@@ -227,29 +229,143 @@ def _instantiate(
             inst.callbacks = callbacks  # alive as long as the instance
             inst.log_key = key
             fmu.instantiate(callbacks=callbacks, loggingOn=echo is not None)
-            fmu.setupExperiment(startTime=start)
-            fmu.enterInitializationMode()
-        if spec.parameters:
-            b = Batch(inst, list(spec.parameters))
-            for k, value in enumerate(spec.parameters.values()):
-                b.values[k] = value
-            b.set()
-        fmu.exitInitializationMode()
+        _initialise(inst, start)
     except BaseException as exc:  # FMICallException, fmpy's plain Exception when fmi2Instantiate returns NULL
-        detail = "; ".join(log[-5:])
-        try:
-            if getattr(fmu, "component", None):
-                fmu.freeInstance()
-        except Exception:  # the FMU already failed: its error is the one to report
-            pass
-        _FMI2_LOGS.pop(inst.log_key, None)
-        shutil.rmtree(unzip, ignore_errors=True)
-        if not isinstance(exc, Exception):
-            raise
-        raise CosimError(
-            f"{spec.name} ({spec.fmu.name}): initialisation failed: {exc}" + (f" (log: {detail})" if detail else "")
-        ) from None
+        _initialisation_failed(inst, exc)
     return inst
+
+
+def _initialise(inst: Instance, start: float) -> None:
+    """From Instantiated to Step Mode (FMI 3) / slaveInitialized (FMI 2): the experiment's start, the spec's
+    parameter values set in Initialization Mode, exitInitializationMode."""
+    fmu, spec = inst.fmu, inst.spec
+    if inst.fmi3:
+        fmu.enterInitializationMode(startTime=start)
+    else:
+        fmu.setupExperiment(startTime=start)
+        fmu.enterInitializationMode()
+    if spec.parameters:
+        b = Batch(inst, list(spec.parameters))
+        for k, value in enumerate(spec.parameters.values()):
+            b.values[k] = value
+        b.set()
+    fmu.exitInitializationMode()
+
+
+def _initialisation_failed(inst: Instance, exc: BaseException) -> NoReturn:
+    """The instance freed (its folder removed), and ``exc`` raised again as a one-line CosimError with the
+    FMU's last log messages (a KeyboardInterrupt or SystemExit as it is)."""
+    detail = "; ".join(inst.log[-5:])
+    _discard(inst)
+    if not isinstance(exc, Exception):
+        raise exc
+    spec = inst.spec
+    raise CosimError(
+        f"{spec.name} ({spec.fmu.name}): initialisation failed: {exc}" + (f" (log: {detail})" if detail else "")
+    ) from None
+
+
+def _discard(inst: Instance, terminate: bool = False) -> None:
+    """Free the instance (``terminate``: terminated first) and remove its unpacked folder; never raises."""
+    fmu = inst.fmu
+    if getattr(fmu, "component", None):
+        if terminate:
+            try:
+                fmu.terminate()
+            except Exception:  # not in a state that can terminate (after an error): freed anyway
+                pass
+        try:
+            fmu.freeInstance()
+        except Exception:
+            pass
+    _FMI2_LOGS.pop(inst.log_key, None)
+    shutil.rmtree(inst.unzip_dir, ignore_errors=True)
+
+
+class InstancePool:
+    """FMU instances kept alive between runs in one process, for sweeps of many runs of one system.
+
+    After a successful run the master hands each instance back (:meth:`release`): it is terminated and reset
+    (``fmi2Reset`` / ``fmi3Reset``: every variable back to its start value, FMI 2.0 §2.1.6, FMI 3.0 §2.3.4)
+    and kept, with its unpacked folder, its loaded binary and its parsed model description.  The next run of a
+    component with the same FMU file (path, size, modification time) and instance name takes it
+    (:meth:`acquire`) and initialises it again with that run's parameter values, which saves the unpacking,
+    the library loading and the XML parsing of every instance (about 0.04 s per FMU here).  An instance whose
+    run failed, or whose reset failed, is freed rather than kept.  Thread-safe; :meth:`close` frees every kept
+    instance.
+    """
+
+    def __init__(self) -> None:
+        self._idle: dict[tuple, list[Instance]] = {}
+        self._lock = threading.Lock()
+        self.created = 0  # instances made by this pool
+        self.reused = 0  # acquisitions served by a kept instance
+
+    @staticmethod
+    def _key(spec: ComponentSpec) -> tuple:
+        st = Path(spec.fmu).stat()
+        return (str(spec.fmu), st.st_size, st.st_mtime_ns, spec.name)
+
+    def acquire(
+        self, spec: ComponentSpec, start: float, unpack: Callable[[ComponentSpec, str], str] | None = None
+    ) -> Instance:
+        """An initialised instance of ``spec`` at ``start``: a kept one reset earlier, or a new one."""
+        try:
+            key = self._key(spec)
+        except OSError:
+            return _instantiate(spec, start, None, unpack)  # its own readable error
+        with self._lock:
+            idle = self._idle.get(key)
+            inst = idle.pop() if idle else None
+        if inst is None:
+            inst = _instantiate(spec, start, None, unpack)
+            inst.pool_key = key
+            with self._lock:
+                self.created += 1
+            return inst
+        for name in spec.parameters:
+            var = inst.variables.get(name)
+            if var is None or var.causality not in ("parameter", "input") or var.variability == "constant":
+                _discard(inst)
+                return _instantiate(spec, start, None, unpack)  # the same readable error as a new instance
+        inst.spec = spec
+        inst.log.clear()
+        try:
+            _initialise(inst, start)
+        except BaseException as exc:
+            _initialisation_failed(inst, exc)
+        with self._lock:
+            self.reused += 1
+        return inst
+
+    def release(self, inst: Instance) -> None:
+        """Terminate and reset ``inst`` and keep it; freed instead if either call fails."""
+        try:
+            inst.fmu.terminate()
+            inst.fmu.reset()
+        except Exception:
+            _discard(inst)
+            return
+        with self._lock:
+            self._idle.setdefault(inst.pool_key, []).append(inst)
+
+    def close(self) -> None:
+        """Free every kept instance and remove its folder."""
+        with self._lock:
+            kept = [inst for idle in self._idle.values() for inst in idle]
+            self._idle.clear()
+        for inst in kept:
+            _discard(inst)
+
+    def __len__(self) -> int:
+        with self._lock:
+            return sum(len(idle) for idle in self._idle.values())
+
+    def __enter__(self) -> InstancePool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 MAX_FMU_BYTES = 1 << 30  # unpacked size limit of an FMU
@@ -617,6 +733,7 @@ def run(
     fmi_log: Callable[[str], None] | None = None,
     divergence_limit: float = DIVERGENCE_LIMIT,
     unpack: Callable[[ComponentSpec, str], str] | None = None,
+    pool: InstancePool | None = None,
 ) -> Result:
     """Run ``system`` from 0 to ``stop_time``; record ``record`` (default: every connected output).
 
@@ -625,7 +742,9 @@ def run(
     instantiated with logging on and every message they log is passed to it (``"<component>: [<status>] …"``).
 
     ``unpack(spec, where)`` unpacks a component's FMU into a folder the run may delete when it ends (default
-    :func:`unpack_fmu`; :mod:`cosim.sweep` passes one that unpacks each FMU file once per process).
+    :func:`unpack_fmu`; :mod:`cosim.sweep` passes one that unpacks each FMU file once per process).  With ``pool`` (an
+    :class:`InstancePool`; not with ``fmi_log``) the instances are taken from the pool and, after a successful
+    run, reset and handed back to it instead of freed.
 
     Divergence: an output read (recorded or exchanged) that is NaN, ±inf or beyond ``divergence_limit`` in
     magnitude stops the run with a :class:`CosimError` naming the component, the variable and the time of the
@@ -645,9 +764,14 @@ def run(
             f"{size:.3g} bytes",
         )
     insts: dict[str, Instance] = {}
+    pooled = pool is not None and fmi_log is None
+    done = False
     try:
         for name, spec in system.components.items():
-            insts[name] = _instantiate(spec, 0.0, fmi_log, unpack)
+            if pooled:
+                insts[name] = pool.acquire(spec, 0.0, unpack)
+            else:
+                insts[name] = _instantiate(spec, 0.0, fmi_log, unpack)
         for c in system.connections:
             insts[c.src].vr(c.src_var)
             insts[c.dst].vr(c.dst_var)
@@ -758,13 +882,12 @@ def run(
         wall = clock() - start
         evaluations = sum(solver.evaluations for solver in solvers)
         values = rows[:, columns]
-        return Result(times, list(wanted), units, values, wall, steps, fmu_steps, cell["step_time"], evaluations)
+        result = Result(times, list(wanted), units, values, wall, steps, fmu_steps, cell["step_time"], evaluations)
+        done = True
+        return result
     finally:
         for inst in insts.values():
-            try:
-                inst.fmu.terminate()
-                inst.fmu.freeInstance()
-            except Exception:
-                pass
-            _FMI2_LOGS.pop(inst.log_key, None)
-            shutil.rmtree(inst.unzip_dir, ignore_errors=True)
+            if done and pooled and inst.pool_key:
+                pool.release(inst)
+            else:
+                _discard(inst, terminate=True)

@@ -442,7 +442,8 @@ def run_one(system: System, names: Sequence[str], values: Sequence[float], setti
     row: dict[str, Any] = {"status": "ok", "error": ""}
     try:
         unpack = unpack_once if settings.get("reuse_extraction", True) else None
-        result = run(with_parameters(system, names, values), divergence_limit=bound, unpack=unpack)
+        pool = instance_pool() if settings.get("reuse_instances", True) else None
+        result = run(with_parameters(system, names, values), divergence_limit=bound, unpack=unpack, pool=pool)
     except DivergenceError as exc:
         return {"status": "diverged", "error": _one_line(exc)}
     except CosimError as exc:
@@ -460,7 +461,23 @@ def run_one(system: System, names: Sequence[str], values: Sequence[float], setti
     return row
 
 
-# ----------------------------------------------------------- per worker process: FMUs unpacked once, then linked
+# ------------------------------------- per worker process: FMUs unpacked once, instances kept and reset between runs
+
+_POOL: list[Any] = []  # the process's InstancePool, made on first use
+
+
+def instance_pool() -> Any:
+    """This process's :class:`cosim.master.InstancePool` (instances reset and reused between the runs of a
+    worker; freed when the process exits)."""
+    from .master import InstancePool
+
+    with _LOCK:
+        if not _POOL:
+            pool = InstancePool()
+            _POOL.append(pool)
+            atexit.register(pool.close)
+        return _POOL[0]
+
 
 _UNPACKED: dict[tuple[str, int, int], str] = {}  # (FMU path, size, mtime) -> its folder, unpacked once per process
 _CACHE_ROOT: list[str] = []
@@ -661,6 +678,7 @@ def sweep(
     bound: float = DEFAULT_BOUND,
     window: float | None = None,
     reuse_extraction: bool = True,
+    reuse_instances: bool = True,
     timeout: float = 30.0,
 ) -> pd.DataFrame:
     """Run every run of ``design`` on ``system`` and return the result table (run, parameters, metrics, status,
@@ -673,7 +691,9 @@ def sweep(
     if it raised; its error text is kept.  ``window``: the window of Definitions 3-5 (default
     :func:`default_window`).  With ``out``: ``out/results.parquet`` (``results.csv`` with ``csv``), and per
     finished batch ``out/parts/part-*.parquet``, from which a sweep started again with the same ``out`` resumes.
-    ``progress``: a tqdm bar on stderr (None: only on a terminal)."""
+    ``progress``: a tqdm bar on stderr (None: only on a terminal).  ``reuse_extraction``: each worker unpacks each
+    FMU file once (:func:`unpack_once`); ``reuse_instances``: each worker keeps its FMU instances between runs and
+    resets them (:func:`instance_pool`); both change no result (tested), only the time per run."""
     from .load import load_system
 
     if not isinstance(system, System):
@@ -697,6 +717,7 @@ def sweep(
         "bound": float(bound),
         "window": float(window) if window else default_window(system.stop_time),
         "reuse_extraction": reuse_extraction,
+        "reuse_instances": reuse_instances,
     }
     out_dir = Path(out) if out is not None else None
     done: dict[int, dict] = {}

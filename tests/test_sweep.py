@@ -451,10 +451,30 @@ def test_a_worker_unpacks_each_fmu_once_and_runs_alike(wave_system, monkeypatch)
     monkeypatch.setattr(sw, "_UNPACKED", {})
     first, second = [d for d in DELAYS if d > 0][:2]
     runs = [(0, (first, GAINS[0])), (1, (second, GAINS[0])), (2, (first, GAINS[0]))]  # three runs that start
-    reused = sw.run_batch(wave_system, PARAMS, runs, {"reuse_extraction": True, "window": WINDOW})
+    settings = {"reuse_instances": False, "window": WINDOW}  # instances made anew: the unpacking is what's counted
+    reused = sw.run_batch(wave_system, PARAMS, runs, {**settings, "reuse_extraction": True})
     fmus = {str(c.fmu) for c in wave_system.components.values()}
     assert sorted(calls) == sorted(fmus)  # once per FMU file, not per instance and run
     calls.clear()
-    fresh = sw.run_batch(wave_system, PARAMS, runs, {"reuse_extraction": False, "window": WINDOW})
+    fresh = sw.run_batch(wave_system, PARAMS, runs, {**settings, "reuse_extraction": False})
     assert len(calls) == len(runs) * len(wave_system.components)
     assert reused == fresh and reused[0] == {**reused[2], "run": 0}
+
+
+def test_a_worker_reuses_its_instances_and_runs_alike(wave_system, monkeypatch):
+    """run_batch with reuse_instances (the default) makes each component's instance once per worker process and
+    resets it between runs (cosim.sweep.instance_pool); its rows equal those of fresh instances."""
+    from cosim.master import InstancePool
+
+    pool = InstancePool()
+    monkeypatch.setattr(sw, "_POOL", [pool])
+    first, second = [d for d in DELAYS if d > 0][:2]
+    runs = [(0, (first, GAINS[0])), (1, (second, GAINS[0])), (2, (first, GAINS[0]))]
+    try:
+        reused = sw.run_batch(wave_system, PARAMS, runs, {"window": WINDOW})
+        n = len(wave_system.components)
+        assert (pool.created, pool.reused, len(pool)) == (n, 2 * n, n)
+    finally:
+        pool.close()
+    fresh = sw.run_batch(wave_system, PARAMS, runs, {"reuse_instances": False, "window": WINDOW})
+    assert reused == fresh and reused[0] == {**reused[2], "run": 0} and reused[0] != {**reused[1], "run": 0}
