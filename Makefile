@@ -44,9 +44,11 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(WORKERS) -m slow
 
-## sweep: example sweep (1), scenario (d) with wave variables over delay and wave impedance (examples/sweeps/)
+## sweep: example sweeps (1) scenario (d) with wave variables over delay and wave impedance, and (3) direct force
+##        reflection over delay and force gain with the analytic delay margin (examples/sweeps/)
 sweep: teleop-fmus $(STAMP)
 	$(BIN)/cosim sweep examples/sweeps/wave_delay.yaml
+	$(BIN)/cosim sweep examples/sweeps/force_reflection_delay.yaml
 
 ## mutants: mutation testing of the C templates (a sample of 12 mutants per template; tools/mutants.py)
 mutants: $(STAMP)

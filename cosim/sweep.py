@@ -67,12 +67,16 @@ METRICS: dict[str, str] = {
     "velocity_error_ratio": "last / first window max |v_s - v_m| (-> 0: asymptotic weak transparency, Definition 3)",
     "ms_velocity_error_max": "largest windowed mean square of v_s - v_m, Eq. (67) (Definitions 4-5)",
     "ms_velocity_error_last": "windowed mean square of v_s - v_m over the last window, Eq. (67)",
+    "velocity_growth_rate": "ln(max |v_m| over the last quarter / max over the third) / (a quarter of the run), "
+    "in 1/s: the growth (> 0: an unstable loop) or decay of the master's motion",
     "max_tracking_error": "max |e_i| over the joints and the whole run",
     "max_tracking_error_last": "max |e_i| over the joints and the last 10 % of the run",
     "final_V": "the Lyapunov value V at the stop time",
     "max_abs_value": "max |value| of every recorded signal (what the stability verdict bounds)",
 }
 _TELEOP = tuple(m for m in METRICS if "velocity" in m or "force" in m or "position" in m)
+#: the analytic stability boundaries a heat map can draw (sweep files' ``margin``; :func:`margin_curve`)
+MARGINS = {"force_reflection": "the one-way delay margin T* of direct force reflection (python-control)"}
 _POSITION = ("max_position_error", "final_position_error")
 
 
@@ -405,6 +409,7 @@ def run_metrics(time: np.ndarray, names: Sequence[str], values: np.ndarray, wind
         ms = tr.mean_square_velocity_error
         out["ms_velocity_error_max"] = float(ms.max()) if ms.size else math.nan
         out["ms_velocity_error_last"] = float(ms[-1]) if ms.size else math.nan
+        out["velocity_growth_rate"] = growth_rate(time, v_m)
     pairs = _joint_errors(names)
     if pairs:
         errors = np.column_stack([values[:, a] - (0.0 if b is None else values[:, b]) for a, b in pairs])
@@ -416,6 +421,23 @@ def run_metrics(time: np.ndarray, names: Sequence[str], values: np.ndarray, wind
         out["final_V"] = float(V[-1])
     out["max_abs_value"] = float(np.abs(values).max()) if values.size else 0.0
     return out
+
+
+def growth_rate(time: np.ndarray, x: np.ndarray) -> float:
+    """ln(max |x| over the last quarter of the run / max |x| over the third quarter) / (the quarter's length), in
+    1/s: for x ≈ A e^{σt} cos(ωt + φ) with several periods per quarter, σ to within (ln of the peak's position in
+    its window) / quarter; > 0 for a growing motion (an unstable loop), < 0 for a decaying one.  NaN when x is 0
+    over the third quarter (nothing moves)."""
+    t = np.asarray(time, dtype=float)
+    a = np.abs(np.asarray(x, dtype=float))
+    t0, t1 = float(t[0]), float(t[-1])
+    quarter = (t1 - t0) / 4
+    third = a[(t >= t0 + 2 * quarter) & (t < t0 + 3 * quarter)]
+    last = a[t >= t0 + 3 * quarter]
+    if quarter <= 0 or not third.size or not last.size or third.max() == 0.0:
+        return math.nan
+    with np.errstate(divide="ignore"):
+        return float(np.log(last.max() / third.max()) / quarter)
 
 
 def _one_line(text: str) -> str:
@@ -839,6 +861,7 @@ SPEC_KEYS = (
     "bound",
     "window",
     "plot",
+    "margin",
     "csv",
     "description",
 )
@@ -861,6 +884,7 @@ class SweepSpec:
     bound: float | None = None
     window: float | None = None
     plot: tuple[str, ...] = ()
+    margin: str | None = None  # an analytic boundary drawn on the heat maps (:data:`MARGINS`)
     csv: bool = False
     description: str = ""
 
@@ -877,6 +901,12 @@ def is_spec(path: str | Path) -> bool:
     except ValueError:
         return False
     return isinstance(doc, dict) and "sweep" in doc
+
+
+def _margin(path: Path, kind: str | None) -> str | None:
+    if kind is not None and kind not in MARGINS:
+        raise ValueError(f"{path}: sweep.margin: expected one of {', '.join(MARGINS)}, got {kind!r}")
+    return kind
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -931,12 +961,55 @@ def load_spec(path: str | Path) -> SweepSpec:
         bound=typed("bound", (int, float), "a number"),
         window=typed("window", (int, float), "a number (s)"),
         plot=tuple(plot),
+        margin=_margin(path, typed("margin", (str,), f"one of {', '.join(MARGINS)}")),
         csv=bool(typed("csv", (bool,), "true or false", False)),
         description=str(body.get("description", "") or ""),
     )
 
 
 # -------------------------------------------------------------------------------------------------------- plots
+
+
+def margin_curve(system: System, design: Design, kind: str = "force_reflection", points: int = 200) -> dict:
+    """An analytic stability boundary to draw on a heat map over a channel's ``delay`` and one other parameter:
+    ``{delay parameter: T*(v), other parameter: v}`` for ``points`` values v over the design's range of the
+    other one (log-spaced if its values are), T* the one-way delay margin of :data:`MARGINS` ``[kind]``
+    (:func:`cosim.verify.scenarios.force_reflection_margin_curve`: python-control's phase margin over crossover
+    of L(s) e^{-2sT}, from the system's parameters).  T* is inf where the loop is stable for every delay."""
+    from .verify.scenarios import force_reflection_margin_curve
+
+    if kind not in MARGINS:
+        raise ValueError(f"margin: expected one of {', '.join(MARGINS)}, got {kind!r}")
+    delay = [n for n in design.names if all(t.endswith(".delay") for t in targets(n))]
+    if len(design.names) != 2 or len(delay) != 1:
+        raise ValueError(
+            f"margin: expected a design over a channel's delay and one other parameter, got {', '.join(design.names)}"
+        )
+    other = next(n for n in design.names if n != delay[0])
+    v = np.unique(design.values[:, list(design.names).index(other)])
+    if log_spaced(v) or (v.size == 2 and (v > 0).all() and v.max() > 10 * v.min()):
+        dense = np.geomspace(v.min(), v.max(), points)
+    else:
+        dense = np.linspace(v.min(), v.max(), points)
+    return {delay[0]: force_reflection_margin_curve(system, other, dense), other: dense}
+
+
+def _index_of(values: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """Positions of ``values`` on a heat map axis whose cells 0, 1, ... hold the sorted ``axis`` values: piecewise
+    linear between cell centres (in log where the axis is log-spaced), extended by the end spacing, NaN beyond the
+    axis's outer cell edges."""
+    u = np.asarray(axis, dtype=float)
+    x = np.asarray(values, dtype=float)
+    if log_spaced(u):
+        u = np.log(u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = np.where(x > 0, np.log(np.where(x > 0, x, 1.0)), -np.inf)
+    if u.size == 1:
+        return np.where(x == u[0], 0.0, np.nan)
+    pos = np.interp(x, u, np.arange(u.size, dtype=float))
+    pos = np.where(x < u[0], (x - u[0]) / (u[1] - u[0]), pos)
+    pos = np.where(x > u[-1], u.size - 1 + (x - u[-1]) / (u[-1] - u[-2]), pos)
+    return np.where(np.isfinite(x) & (pos >= -0.5) & (pos <= u.size - 0.5), pos, np.nan)
 
 
 def log_spaced(values: Sequence[float]) -> bool:
@@ -959,13 +1032,19 @@ def plot_sweep(
     out: str | Path,
     params: Sequence[str] | None = None,
     title: str | None = None,
+    boundary: Mapping[str, np.ndarray] | None = None,
+    boundary_label: str = "analytic stability boundary",
+    subject: str = "",
 ) -> Path:
     """A PNG of ``metric`` against the design parameters: a curve over one parameter (log x if its values are
     log-spaced), a heat map over two (a grid; a scatter for samples), the diverged runs marked with a red x (the
     stability boundary), the failed ones with a grey x.  ``params``: which (default the parameter columns, at most
-    two)."""
+    two).  ``boundary``: a curve ``{parameter: values}`` over the plotted parameters (:func:`margin_curve`),
+    drawn dashed with ``boundary_label``; over one parameter, a vertical line at each of its values.  ``subject``
+    (the system's name) heads the default title.  A metric
+    with both signs (a growth rate) gets a diverging colour map centred on 0."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.colors import LogNorm
+    from matplotlib.colors import LogNorm, TwoSlopeNorm
     from matplotlib.figure import Figure
 
     from .files import atomic_write
@@ -982,7 +1061,8 @@ def plot_sweep(
     fig = Figure(figsize=(7.0, 5.0), dpi=100, layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    ax.set_title(title or f"{metric} ({int(ok.sum())} ok, {int((status == 'diverged').sum())} diverged)")
+    counts = f"{int(ok.sum())} ok, {int((status == 'diverged').sum())} diverged"
+    ax.set_title(title or (f"{subject}: " if subject else "") + f"{metric} ({counts})")
     if len(chosen) == 1:
         x = table[chosen[0]].to_numpy(dtype=float)
         order = np.argsort(x, kind="stable")
@@ -1002,6 +1082,10 @@ def plot_sweep(
                     transform=ax.get_xaxis_transform(),
                     clip_on=False,
                 )
+        if boundary is not None and chosen[0] in boundary:
+            for k, at in enumerate(np.asarray(boundary[chosen[0]], dtype=float)):
+                if np.isfinite(at):
+                    ax.axvline(at, color="k", linestyle="--", linewidth=1.2, label=boundary_label if not k else None)
         if log_spaced(x):
             ax.set_xscale("log")
         finite = ys[oks & np.isfinite(ys)]
@@ -1015,11 +1099,17 @@ def plot_sweep(
         xa, ya = (table[c].to_numpy(dtype=float) for c in chosen)
         ux, uy = np.unique(xa), np.unique(ya)
         finite = y[ok & np.isfinite(y)]
+        cmap = "viridis"
         norm = (
             LogNorm(finite.min(), finite.max())
             if finite.size and (finite > 0).all() and finite.max() > 100 * finite.min()
             else None
         )
+        if finite.size and finite.min() < 0 < finite.max():  # a signed metric (a growth rate): 0 is white
+            norm, cmap = TwoSlopeNorm(0.0, finite.min(), finite.max()), "RdBu_r"
+        curve = None
+        if boundary is not None and set(chosen) <= set(boundary):
+            curve = [np.asarray(boundary[c], dtype=float) for c in chosen]
         if ux.size * uy.size == len(table) and len(table) == len({(a, b) for a, b in zip(xa, ya)}):  # a full grid
             grid_ = np.full((uy.size, ux.size), np.nan)
             ix, iy = np.searchsorted(ux, xa), np.searchsorted(uy, ya)
@@ -1029,16 +1119,21 @@ def plot_sweep(
                 np.arange(uy.size + 1) - 0.5,
                 grid_,
                 norm=norm,
-                cmap="viridis",
+                cmap=cmap,
                 shading="flat",
             )
             ax.set_xticks(range(ux.size), [f"{v:.3g}" for v in ux])
             ax.set_yticks(range(uy.size), [f"{v:.3g}" for v in uy])
             px, py = ix.astype(float), iy.astype(float)
+            text = "k" if cmap == "RdBu_r" else "white"
             for k in np.flatnonzero(ok & np.isfinite(y)):
-                ax.text(px[k], py[k], f"{y[k]:.3g}", ha="center", va="center", fontsize=7, color="white")
+                ax.text(px[k], py[k], f"{y[k]:.3g}", ha="center", va="center", fontsize=7, color=text)
+            if curve is not None:
+                curve = [_index_of(curve[0], ux), _index_of(curve[1], uy)]
+            ax.set_xlim(-0.5, ux.size - 0.5)
+            ax.set_ylim(-0.5, uy.size - 0.5)
         else:
-            mesh = ax.scatter(xa[ok], ya[ok], c=y[ok], norm=norm, cmap="viridis", s=30)
+            mesh = ax.scatter(xa[ok], ya[ok], c=y[ok], norm=norm, cmap=cmap, s=30)
             px, py = xa, ya
             if log_spaced(xa):
                 ax.set_xscale("log")
@@ -1048,8 +1143,10 @@ def plot_sweep(
             sel = status == name
             if sel.any():
                 ax.plot(px[sel], py[sel], "x", color=colour, markersize=12, mew=2.5, label=name, linestyle="none")
-        if (~ok).any():
-            ax.legend(loc="upper right", fontsize=8)
+        if curve is not None:
+            ax.plot(curve[0], curve[1], "--", color="k", linewidth=2.0, label=boundary_label)
+        if (~ok).any() or curve is not None:  # below the axes: the map's cells stay readable
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False)
         fig.colorbar(mesh, ax=ax, label=metric)
         ax.set_xlabel(chosen[0])
         ax.set_ylabel(chosen[1])

@@ -2,7 +2,7 @@
 
 ``cosim sweep SYSTEM --param COMP.NAME=VALUES ... [--design grid|random|lhs] [--samples N] [--seed S]
 [--metric NAME ...] [--scheduler ADDRESS] [--workers K] [--batch B] [--stop-time T] [--bound B] [--window W]
-[--out DIR] [--csv] [--plot METRIC ...] [--quiet]``
+[--out DIR] [--csv] [--plot METRIC ...] [--margin KIND] [--quiet]``
 
 SYSTEM is a system file (``.yaml``, ``.ssd``, ``.ssp``) or a sweep file (``examples/sweeps/*.yaml``, a mapping under
 ``sweep``), whose settings the options override (``--param`` replaces its parameters).  Writes
@@ -52,6 +52,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder (default generated/sweeps/<name>)")
     p.add_argument("--csv", action="store_true", help="also write DIR/results.csv")
     p.add_argument("--plot", action="append", default=None, metavar="METRIC", help="write DIR/<METRIC>.png")
+    p.add_argument(
+        "--margin",
+        choices=("force_reflection",),
+        help="draw an analytic stability boundary on the heat maps: force_reflection = the one-way delay margin T* "
+        "of direct force reflection (python-control) over the design's delay and other parameter",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar (there is none off a terminal anyway)")
     p.set_defaults(handler=main)
     return p
@@ -111,6 +117,8 @@ def main(args: argparse.Namespace) -> int:
             if m not in (metrics or available):
                 raise ValueError(f"--plot {m}: expected one of {', '.join(metrics or available)}")
         sw.check_parameters(system, design.names)
+        margin = pick("margin")
+        boundary = sw.margin_curve(system, design, margin) if margin and plots else None
     except ValueError as exc:  # SystemError_ is one
         return _error(str(exc))
     except OSError as exc:
@@ -129,7 +137,11 @@ def main(args: argparse.Namespace) -> int:
             bound=bound,
             window=window,
         )
-        pngs = [sw.plot_sweep(table, m, out / f"{m}.png") for m in plots]
+        label = f"{sw.MARGINS[margin]}" if margin else ""
+        pngs = [
+            sw.plot_sweep(table, m, out / f"{m}.png", boundary=boundary, boundary_label=label, subject=system.name)
+            for m in plots
+        ]
     except ValueError as exc:
         return _error(str(exc))
     except (OSError, TimeoutError) as exc:

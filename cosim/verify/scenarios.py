@@ -337,12 +337,22 @@ def _tracker(system: System) -> TF:
     return impedance(0.0, *local)
 
 
-def _teleop_d_force_reflection(system: System, result: Result) -> list[Check]:
-    """Direct force reflection over the delay (scenario d): the rightmost root of 1 + L e^{-2sT} (L of
-    :func:`~cosim.analysis.direct_force_reflection_loop`, from this system's parameters) against the growing
-    oscillation of the master."""
-    name, h = system.name, system.step
-    loop = direct_force_reflection_loop(
+def force_reflection_loop(system: System) -> dict:
+    """:func:`~cosim.analysis.direct_force_reflection_loop` of a direct force-reflection system laid out as
+    scenario (d) (components ``operator``, ``master``, ``feedback`` (τ_m = −C2 F_e(t − T)), ``channel``,
+    ``tracker`` (C_s = C_1), ``slave``, ``environment``), from its parameters: L(s) = K_f Z_e C_s / ((Z_m + Z_h)
+    (Z_s + C_s + Z_e)) and its one-way delay margin T* (half the round-trip margin of L e^{-2sT})."""
+    missing = [
+        c
+        for c in ("operator", "master", "feedback", "channel", "tracker", "slave", "environment")
+        if c not in system.components
+    ]
+    if missing:
+        raise ValueError(
+            f"{system.source}: components: expected those of a direct force-reflection system like "
+            f"teleop_d_force_reflection, missing {', '.join(missing)}"
+        )
+    return direct_force_reflection_loop(
         _body(system, "master", "M_m", "B_m", "K_m"),
         _body(system, "slave", "M_s", "B_s", "K_s"),
         _body(system, "operator", "M_h", "B_h", "K_h"),
@@ -350,6 +360,25 @@ def _teleop_d_force_reflection(system: System, result: Result) -> list[Check]:
         value(system, "feedback", "C2"),
         _tracker(system),
     )
+
+
+def force_reflection_margin_curve(system: System, parameter: str, values: np.ndarray) -> np.ndarray:
+    """The one-way delay margin T* (s) of :func:`force_reflection_loop` with ``parameter`` (``COMP.NAME``, any
+    parameter the loop depends on: the force gain ``feedback.C2``, a body's mass, the wall's stiffness) set to
+    each of ``values`` (``inf`` where the loop is stable for every delay, 0 where it is unstable without delay)."""
+    from ..sweep import with_parameters
+
+    return np.array(
+        [force_reflection_loop(with_parameters(system, [parameter], [float(v)]))["delay_margin"] for v in values]
+    )
+
+
+def _teleop_d_force_reflection(system: System, result: Result) -> list[Check]:
+    """Direct force reflection over the delay (scenario d): the rightmost root of 1 + L e^{-2sT} (L of
+    :func:`~cosim.analysis.direct_force_reflection_loop`, from this system's parameters) against the growing
+    oscillation of the master."""
+    name, h = system.name, system.step
+    loop = force_reflection_loop(system)
     T = value(system, "channel", "delay")
     steps = realised_delay_steps(T, h)
     modes = dominant_modes(delayed_characteristic_roots(loop["loop"], 2 * steps * h))
