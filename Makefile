@@ -57,12 +57,12 @@ mutants: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
-## bench: derivation time and peak memory per example robot; co-simulation master cost of the default
-##        teleoperation scenario (9 FMUs, 10 s at 1 kHz)
+## bench: every benchmark of bench/ (derivation time vs DOF up to 20, generated C vs Pinocchio, the master vs a
+##        plain fmpy loop, sweep runs per second on 1 and 2 workers) as one Markdown table with the machine's
+##        details: generated/bench.md (bench/suite.py; about 10 minutes, the Pinocchio harness's first build 3 more)
 bench: teleop-fmus $(STAMP)
-	$(BIN)/python bench/derive.py
 	$(BIN)/modelgen generate examples/robots/planar2.yaml --quiet
-	$(BIN)/python bench/cosim.py
+	$(BIN)/python bench/suite.py --out generated/bench.md
 
 ## generate: C model functions and the plant FMUs (FMI 2 and 3) of ROBOT into generated/<robot>/
 generate: $(STAMP)

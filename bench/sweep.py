@@ -1,0 +1,138 @@
+"""Sweep throughput benchmark: runs per second on 1 and 2 Dask workers, parallel efficiency, per-run overhead.
+
+    python bench/sweep.py [SYSTEM] [--run-seconds 1.0] [--runs 16] [--json]
+
+The system (default examples/systems/teleop_d_wave.yaml, scenario (d) with wave variables: 7 FMUs) is given the
+stop time whose run takes about ``--run-seconds`` of wall time here (measured first: a run of one simulated
+second, then scaled), so that the issue's targets apply to "runs of >= 1 s".  Then, in this order:
+
+1. direct: ``--runs`` runs one after another in this process through :func:`cosim.sweep.run_batch` (the work of a
+   worker's task, instances reused as a worker reuses them), each with a different delay: the time per run of
+   the work itself, T_run;
+2. the same design swept on a LocalCluster of 1 worker, then of 2 workers (one thread each), started before the
+   clock starts and passed as ``scheduler=`` (cluster start-up is not the sweep's per-run cost): rates R_1, R_2
+   (runs per second, wall time of :func:`cosim.sweep.sweep` from the call to the returned table, the Parquet
+   parts and the result table written).
+
+Reported: R_1, R_2, parallel efficiency R_2 / (2 R_1) (target >= 80 %), and the per-run overhead of the sweep
+machinery on one worker (1 / R_1 - T_run) / T_run (scheduling, transfers, result collection, Parquet; target
+<= 5 %).  The two workers share the machine's cores with the scheduler and this process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from cosim import SystemError_, load_system, run  # noqa: E402
+from cosim import sweep as sw  # noqa: E402
+
+DEFAULT = ROOT / "examples" / "systems" / "teleop_d_wave.yaml"
+TARGET_EFFICIENCY, TARGET_OVERHEAD = 0.80, 0.05
+
+
+def _stop_time_for(system, seconds: float) -> float:
+    """A stop time (a whole number of macro steps) whose run takes about ``seconds`` of wall time."""
+    from cosim.master import InstancePool
+
+    probe = replace(system, stop_time=1.0)
+    with InstancePool() as pool:
+        run(probe, pool=pool)  # warm: instances made, as a worker keeps them
+        t = time.perf_counter()
+        run(probe, pool=pool)
+        per_simulated_second = time.perf_counter() - t
+    steps = max(1, round(seconds / per_simulated_second / system.step))
+    return steps * system.step
+
+
+def _sweep_rate(system, design, workers: int, out: Path) -> float:
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        # one warm-up task per worker (imports, FMU extraction), not counted
+        warm = sw.Design(design.names, design.values[: 2 * workers])
+        sw.sweep(system, warm, scheduler=cluster.scheduler_address, workers=workers, batch=1, progress=False)
+        t = time.perf_counter()
+        table = sw.sweep(system, design, scheduler=cluster.scheduler_address, workers=workers, out=out, progress=False)
+        wall = time.perf_counter() - t
+    bad = table[table["status"] != "ok"]
+    if len(bad):
+        raise SystemExit(f"bench/sweep.py: {len(bad)} runs did not finish ok: {bad['error'].iloc[0]}")
+    return len(design) / wall
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("system", nargs="?", default=str(DEFAULT), help="system file (default scenario (d), wave)")
+    parser.add_argument("--run-seconds", type=float, default=1.0, help="wall time of one run (default 1 s)")
+    parser.add_argument("--runs", type=int, default=16, help="runs in the design (default 16)")
+    parser.add_argument("--param", default="channel.delay", help="the parameter varied (default channel.delay)")
+    parser.add_argument("--json", action="store_true", help="print one JSON line")
+    args = parser.parse_args()
+    if args.run_seconds <= 0 or args.runs < 2:
+        print("bench/sweep.py: error: --run-seconds must be > 0 and --runs >= 2", file=sys.stderr)
+        return 2
+    try:
+        system = load_system(args.system)
+    except SystemError_ as exc:
+        print(f"bench/sweep.py: {exc}; build the FMUs first (`make teleop-fmus`)", file=sys.stderr)
+        return 2
+    system = replace(system, stop_time=_stop_time_for(system, args.run_seconds))
+    base = float(system.components[args.param.split(".")[0]].parameters.get(args.param.split(".", 1)[1], 0.1))
+    design = sw.grid({args.param: [round(base * (1 + 0.01 * k), 12) for k in range(args.runs)]})
+    pool = sw.instance_pool()
+    rows = list(enumerate(tuple(v) for v in design.values))
+    sw.run_batch(system, design.names, rows[:1], {})  # warm: instances made
+    t = time.perf_counter()
+    direct = sw.run_batch(system, design.names, rows, {})
+    t_run = (time.perf_counter() - t) / len(rows)
+    pool.close()
+    if any(r["status"] != "ok" for r in direct):
+        raise SystemExit("bench/sweep.py: a direct run did not finish ok")
+    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
+        r1 = _sweep_rate(system, design, 1, Path(tmp) / "w1")
+        r2 = _sweep_rate(system, design, 2, Path(tmp) / "w2")
+    efficiency = r2 / (2 * r1)
+    overhead = (1 / r1 - t_run) / t_run
+    out = {
+        "system": system.name,
+        "fmus": len(system.components),
+        "stop_time": system.stop_time,
+        "runs": len(design),
+        "run_s": round(t_run, 4),
+        "runs_per_s_1_worker": round(r1, 3),
+        "runs_per_s_2_workers": round(r2, 3),
+        "parallel_efficiency": round(efficiency, 3),
+        "overhead_per_run": round(overhead, 4),
+        "cpus": os.cpu_count(),
+    }
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    met = {True: "met", False: "NOT met"}
+    print(
+        f"{'system':<18}{'FMUs':>5}{'run s':>8}{'sim s':>8}{'runs':>6}{'1 worker/s':>12}{'2 workers/s':>13}"
+        f"{'efficiency':>12}{'overhead':>10}"
+    )
+    print(
+        f"{system.name:<18}{len(system.components):>5}{t_run:>8.3f}{system.stop_time:>8g}{len(design):>6}"
+        f"{r1:>12.3f}{r2:>13.3f}{efficiency:>11.1%}{overhead:>10.1%}"
+    )
+    print(
+        f"targets: parallel efficiency >= {TARGET_EFFICIENCY:.0%} ({met[efficiency >= TARGET_EFFICIENCY]}), "
+        f"overhead per run <= {TARGET_OVERHEAD:.0%} ({met[overhead <= TARGET_OVERHEAD]}); {os.cpu_count()} CPUs"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
