@@ -8,7 +8,7 @@ the plots (matplotlib, imported on use) and the report over the shipped scenario
 """
 
 from .load import load_system
-from .master import CosimError, Result, run
+from .master import CosimError, FMUError, Result, run
 from .results import ResultFileError, ResultTable, load_result, write_csv, write_npz
 from .system import ComponentSpec, Connection, System, SystemError_
 
@@ -16,6 +16,7 @@ __all__ = [
     "ComponentSpec",
     "Connection",
     "CosimError",
+    "FMUError",
     "Result",
     "ResultFileError",
     "ResultTable",

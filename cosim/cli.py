@@ -156,7 +156,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     if args.command == "report":
         return _report(args)
     from .load import load_system
-    from .master import CosimError, run
+    from .master import CosimError, FMUError, run
     from .results import write_csv, write_npz
     from .system import SystemError_, split_endpoint, whole_steps
 
@@ -241,10 +241,10 @@ def _main(argv: Sequence[str] | None = None) -> int:
             f"{per_step:.1f} us per FMU step{loops}) -> {csv}"
         )
         return 0
-    except SystemError_ as exc:
+    except (SystemError_, FMUError) as exc:  # the system as given: bad input
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 2
-    except CosimError as exc:
+    except CosimError as exc:  # the run itself: divergence, a loop not converged, an FMU failing while stepping
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:

@@ -53,6 +53,12 @@ class CosimError(RuntimeError):
     """A co-simulation failed; the message names the component and holds its log."""
 
 
+class FMUError(CosimError):
+    """The system as given cannot run: a component's FMU is unreadable, has no co-simulation interface or no
+    binary for this platform, lacks a variable the system names, refuses the system's parameter values at
+    initialisation, or the connections and loops are not what the master accepts (bad input: ``cosim`` exits 2)."""
+
+
 class DivergenceError(CosimError):
     """A run diverged: an output became non-finite or exceeded the divergence limit (variable and time named)."""
 
@@ -76,7 +82,7 @@ class Instance:
         """Value reference of a variable, with a readable error."""
         var = self.variables.get(name)
         if var is None:
-            raise CosimError(f"{self.spec.name}: no variable {name!r} in {self.spec.fmu.name}")
+            raise FMUError(f"{self.spec.name}: no variable {name!r} in {self.spec.fmu.name}")
         return var.valueReference
 
     def unit(self, name: str) -> str:
@@ -169,16 +175,16 @@ def _instantiate(
     try:
         md = read_model_description(str(spec.fmu))
     except Exception as exc:  # fmpy raises plain exceptions (bad zip, XML, schema): one line, no traceback
-        raise CosimError(f"{where}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
+        raise FMUError(f"{where}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
     if md.coSimulation is None:
-        raise CosimError(f"{where}: the FMU does not support co-simulation")
+        raise FMUError(f"{where}: the FMU does not support co-simulation")
     variables = {v.name: v for v in md.modelVariables}
     for name in spec.parameters:  # before anything is instantiated or unpacked
         var = variables.get(name)
         if var is None:
-            raise CosimError(f"{where}: parameters.{name}: no such variable in the FMU")
+            raise FMUError(f"{where}: parameters.{name}: no such variable in the FMU")
         if var.causality not in ("parameter", "input") or var.variability == "constant":
-            raise CosimError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
+            raise FMUError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
     unzip = (unpack or unpack_fmu)(spec, where)
     fmi3 = md.fmiVersion.startswith("3")
     log: list[str] = []
@@ -189,7 +195,7 @@ def _instantiate(
         )
     except Exception as exc:  # no binary for this platform, unloadable library
         shutil.rmtree(unzip, ignore_errors=True)
-        raise CosimError(f"{where}: cannot load the FMU's binary: {exc}") from None
+        raise FMUError(f"{where}: cannot load the FMU's binary: {exc}") from None
     except BaseException:  # KeyboardInterrupt, SystemExit: nothing unpacked is left behind
         shutil.rmtree(unzip, ignore_errors=True)
         raise
@@ -260,7 +266,7 @@ def _initialisation_failed(inst: Instance, exc: BaseException) -> NoReturn:
     if not isinstance(exc, Exception):
         raise exc
     spec = inst.spec
-    raise CosimError(
+    raise FMUError(
         f"{spec.name} ({spec.fmu.name}): initialisation failed: {exc}" + (f" (log: {detail})" if detail else "")
     ) from None
 
@@ -383,7 +389,7 @@ def unpack_fmu(spec: ComponentSpec, where: str) -> str:
             problem = zip_problem(zf, MAX_FMU_BYTES)
             if problem:
                 field_, expected, got = problem
-                raise CosimError(
+                raise FMUError(
                     f"{where}: not a readable FMU: {field_!r}: expected {expected}" + (f", got {got}" if got else "")
                 )
             extract_zip(zf, Path(folder))
@@ -392,7 +398,7 @@ def unpack_fmu(spec: ComponentSpec, where: str) -> str:
         raise
     except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
         shutil.rmtree(folder, ignore_errors=True)
-        raise CosimError(f"{where}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
+        raise FMUError(f"{where}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
     except BaseException:
         shutil.rmtree(folder, ignore_errors=True)
         raise
@@ -473,7 +479,7 @@ def order_components(system: System, insts: dict[str, Instance]) -> list[str]:
             if system.loop_iterations:
                 continue
             loop = _a_cycle(edges, set(group))
-            raise CosimError("algebraic loop through direct-feedthrough outputs: " + " -> ".join(loop))
+            raise FMUError("algebraic loop through direct-feedthrough outputs: " + " -> ".join(loop))
     return [n for group in groups for n in group]
 
 
@@ -530,7 +536,7 @@ class LoopSolver:
         self.members = sorted({c.dst for c in conns} | {c.src for c in conns}, key=list(insts).index)
         for n in self.members:
             if insts[n].spec.every != 1:
-                raise CosimError(f"{n}: a member of an algebraic loop must step every macro step (every: 1)")
+                raise FMUError(f"{n}: a member of an algebraic loop must step every macro step (every: 1)")
         self.u_index = np.array([sets[c.dst].offset + into[c.dst].index(c) for c in conns], dtype=int)
         self.g_index = np.array([gets[c.src].offset + gets[c.src].names.index(c.src_var) for c in conns], dtype=int)
         self.S, self.G = np.ctypeslib.as_array(S), np.ctypeslib.as_array(G)
@@ -779,7 +785,7 @@ def run(
             for inst, var, want in ((insts[c.src], c.src_var, "output"), (insts[c.dst], c.dst_var, "input")):
                 got = inst.variables[var].causality
                 if got != want:
-                    raise CosimError(f"connection {c}: {inst.spec.name}.{var} is a {got}, expected an {want}")
+                    raise FMUError(f"connection {c}: {inst.spec.name}.{var} is a {got}, expected an {want}")
         order = list(system.components) if system.algorithm == "jacobi" else order_components(system, insts)
         into: dict[str, list] = {n: [] for n in insts}
         for c in system.connections:
@@ -790,7 +796,7 @@ def run(
         for full in wanted:
             comp, var = full.split(".", 1)
             if comp not in insts:
-                raise CosimError(f"record: no component {comp!r}")
+                raise FMUError(f"record: no component {comp!r}")
             insts[comp].vr(var)
             if var not in out_names[comp]:
                 out_names[comp].append(var)

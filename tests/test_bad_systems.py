@@ -11,8 +11,8 @@ into ``tmp_path`` by the test.  For each of them:
 
 Bad command lines are checked the same way (the system itself valid).  Positive controls check that the valid
 system, its ``.ssd`` and ``.ssp`` forms (and a UTF-8 file with a byte order mark, ``1e-3`` floats) load, so a
-loader that refuses everything cannot pass.  Run-time failures (divergence, a bad FMU archive, SIGTERM) exit 1
-or by the signal, also with one line, and leave no unpacked FMU behind.
+loader that refuses everything cannot pass.  A bad FMU archive is bad input too (exit 2: cosim.FMUError); run-time
+failures (divergence, SIGTERM) exit 1 or by the signal, also with one line, and leave no unpacked FMU behind.
 """
 
 from __future__ import annotations
@@ -1073,8 +1073,8 @@ def test_divergence_stops_the_run_naming_variable_and_time(fmus, tmp_path):
 
 @pytest.mark.parametrize("entry", ["binaries\\x.so", "C:/x.so", "../x.so", "/abs/x.so"])
 def test_bad_fmu_archive_is_one_line_and_leaves_nothing(fmus, tmp_path, entry):
-    """A standalone FMU whose entries escape its folder: fmpy's plain Exception was a traceback; now a
-    CosimError (exit 1 like any unreadable FMU), nothing unpacked left behind."""
+    """A standalone FMU whose entries escape its folder: fmpy's plain Exception was a traceback; now an FMUError
+    (bad input: exit 2, like any unreadable FMU), nothing unpacked left behind."""
     bad = tmp_path / "bad.fmu"
     with zipfile.ZipFile(fmus / "teleop_operator_sine.fmu") as src, zipfile.ZipFile(bad, "w") as dst:
         for info in src.infolist():
@@ -1092,7 +1092,7 @@ def test_bad_fmu_archive_is_one_line_and_leaves_nothing(fmus, tmp_path, entry):
         timeout=CLI_TIMEOUT,
         env={**os.environ, "TMPDIR": str(work)},
     )
-    assert out.returncode == 1, out.stderr
+    assert out.returncode == 2, out.stderr
     line = _check_one_line(out.stderr)
     assert re.search(
         rf"operator \(.*bad.fmu\): not a readable FMU: {re.escape(repr(entry))}: expected a relative entry name ",

@@ -441,16 +441,16 @@ def test_bad_components_and_outputs_are_one_line_errors(fmus, tmp_path):
     bad = yaml.safe_load(yaml.safe_dump(doc))
     bad["components"]["plant"]["parameters"]["no_such[1]"] = 1.0
     r = run_cli(bad)
-    assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
     assert "plant" in r.stderr and "parameters.no_such[1]: no such variable" in r.stderr
     bad["components"]["plant"]["parameters"] = {"q[1]": 1.0}  # an output
     r = run_cli(bad)
-    assert r.returncode == 1 and "parameters.q[1]: expected a parameter or an input, got a output" in r.stderr
+    assert r.returncode == 2 and "parameters.q[1]: expected a parameter or an input, got a output" in r.stderr
     junk = tmp_path / "junk.fmu"
     junk.write_text("not a zip")
     bad["components"]["plant"] = {"fmu": str(junk)}
     r = run_cli(bad)
-    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "not a readable FMU" in r.stderr, r.stderr
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "not a readable FMU" in r.stderr, r.stderr
     assert list(scratch.iterdir()) == []  # nothing unpacked is left behind
     (tmp_path / "blocker").write_text("a file")
     r = run_cli(doc, out="blocker/sub")
