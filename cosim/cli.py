@@ -162,6 +162,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
 
     created: list[Path] = []  # output folders made by this run: removed again if it fails
     done = False
+    system = None
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if hasattr(signal, "SIGTERM") else None
     try:
         system = load_system(args.system)
@@ -245,7 +246,12 @@ def _main(argv: Sequence[str] | None = None) -> int:
         print(f"cosim: error: {exc}", file=sys.stderr)
         return 2
     except CosimError as exc:  # the run itself: divergence, a loop not converged, an FMU failing while stepping
-        print(f"cosim: error: {exc}", file=sys.stderr)
+        advice = ""
+        if "diverg" in str(exc) and system is not None:  # a stiff contact: name the step it needs
+            from .analysis.contact import contact_advice
+
+            advice = contact_advice(system)
+        print(f"cosim: error: {exc}" + (f"; {advice}" if advice else ""), file=sys.stderr)
         return 1
     except BrokenPipeError:
         raise

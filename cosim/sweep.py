@@ -455,6 +455,14 @@ def _verdict(values: np.ndarray, names: Sequence[str], time: np.ndarray, bound: 
     return f"{names[c]} diverged: {values[r, c]:.6g} at t = {time[r]:g} s (bound {bound:g})"
 
 
+def _with_advice(exc: Exception, system: System, names: Sequence[str], values: Sequence[float]) -> str:
+    """A divergence's message, with the stable step of an unstable stiff contact (cosim.analysis.contact)."""
+    from .analysis.contact import contact_advice
+
+    advice = contact_advice(with_parameters(system, names, values))
+    return f"{exc}; {advice}" if advice else str(exc)
+
+
 def run_one(system: System, names: Sequence[str], values: Sequence[float], settings: Mapping[str, Any]) -> dict:
     """One run of the design: the parameters applied, the system run, its metrics and verdict, as a row (a dict
     of ``status``, ``error`` and the metrics).  Never raises for a failing run: it becomes a row."""
@@ -467,9 +475,11 @@ def run_one(system: System, names: Sequence[str], values: Sequence[float], setti
         pool = instance_pool() if settings.get("reuse_instances", True) else None
         result = run(with_parameters(system, names, values), divergence_limit=bound, unpack=unpack, pool=pool)
     except DivergenceError as exc:
-        return {"status": "diverged", "error": _one_line(exc)}
+        return {"status": "diverged", "error": _one_line(_with_advice(exc, system, names, values))}
     except CosimError as exc:
-        return {"status": "diverged" if "diverg" in str(exc) else "failed", "error": _one_line(exc)}
+        if "diverg" in str(exc):
+            return {"status": "diverged", "error": _one_line(_with_advice(exc, system, names, values))}
+        return {"status": "failed", "error": _one_line(exc)}
     except Exception as exc:  # a bad value for an FMU, anything else: recorded, the sweep goes on
         return {"status": "failed", "error": _one_line(f"{type(exc).__name__}: {exc}")}
     window = settings.get("window") or default_window(system.stop_time)
