@@ -55,3 +55,31 @@ def build_scenario_a_fmus(out: Path, extra: dict | None = None) -> Path:
     for name, comp in comps.items():
         build_fmu(comp, 2, out / f"{name}.fmu")
     return out
+
+
+def shipped_teleop_tree(root: Path, *names: str) -> Path:
+    """A tree like the repository's under ``root``: the shipped teleoperation systems ``names`` (file names in
+    examples/systems/, .yaml or .ssd) copied into examples/systems/, and the FMI 2 FMUs their YAML forms name built
+    into generated/teleop/fmi2/ (so the files' relative FMU paths resolve as in the repository); returns the
+    systems folder."""
+    import shutil
+
+    import yaml
+
+    from modelgen.fmu.build import build_fmu
+    from modelgen.fmu.teleop import teleop_components
+
+    systems = root / "examples" / "systems"
+    systems.mkdir(parents=True, exist_ok=True)
+    fmus = root / "generated" / "teleop" / "fmi2"
+    fmus.mkdir(parents=True, exist_ok=True)
+    source = ROOT / "examples" / "systems"
+    wanted: set[str] = set()
+    for name in names:
+        shutil.copy(source / name, systems / name)
+        doc = yaml.safe_load((source / name).with_suffix(".yaml").read_text(encoding="utf-8"))
+        wanted |= {Path(spec["fmu"]).stem for spec in doc["components"].values()}
+    for comp in teleop_components():
+        if comp.model_identifier in wanted and not (fmus / f"{comp.model_identifier}.fmu").exists():
+            build_fmu(comp, 2, fmus / f"{comp.model_identifier}.fmu")
+    return systems

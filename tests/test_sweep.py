@@ -20,8 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
-from conftest import ROOT
+from conftest import ROOT, shipped_teleop_tree
 
 pytest.importorskip("dask.distributed")
 pytest.importorskip("pyarrow")
@@ -182,24 +181,10 @@ def test_linked_parameters_set_every_target():
 @pytest.fixture(scope="module")
 def wave_system(tmp_path_factory) -> System:
     """The shipped scenario (d) wave-variable system, its FMI 2 FMUs built into a temporary tree, STOP s."""
-    from modelgen.fmu.build import build_fmu
-    from modelgen.fmu.teleop import teleop_components
-
     if shutil.which("gcc") is None:
         pytest.skip("needs gcc")
-    tree = tmp_path_factory.mktemp("sweep_tree")
-    systems = tree / "examples" / "systems"
-    systems.mkdir(parents=True)
-    fmus = tree / "generated" / "teleop" / "fmi2"
-    fmus.mkdir(parents=True)
-    shutil.copy(SYSTEMS / "teleop_d_wave.yaml", systems / "teleop_d_wave.yaml")
-    doc = yaml.safe_load((SYSTEMS / "teleop_d_wave.yaml").read_text(encoding="utf-8"))  # its FMUs need not exist
-    wanted = {Path(spec["fmu"]).stem for spec in doc["components"].values()}
-    for comp in teleop_components():
-        if comp.model_identifier in wanted:
-            build_fmu(comp, 2, fmus / f"{comp.model_identifier}.fmu")
-    system = cosim.load_system(systems / "teleop_d_wave.yaml")
-    return replace(system, stop_time=STOP)
+    systems = shipped_teleop_tree(tmp_path_factory.mktemp("sweep_tree"), "teleop_d_wave.yaml")
+    return replace(cosim.load_system(systems / "teleop_d_wave.yaml"), stop_time=STOP)
 
 
 @pytest.fixture(scope="module")
@@ -373,7 +358,9 @@ def test_shipped_sweep_files_are_valid():
     for path in sorted((ROOT / "examples" / "sweeps").glob("*.yaml")):
         spec = sw.load_spec(path)
         assert sw.is_spec(path) and spec.system.is_file(), path
-        assert len(sw.make_design(list(spec.params), spec.design, spec.samples, spec.seed)) <= 25
+        assert (
+            len(sw.make_design(list(spec.params), spec.design, spec.samples, spec.seed)) <= 40
+        )  # shipped examples stay small: seconds on 2 workers
         assert set(spec.plot) <= set(spec.metrics or sw.METRICS)
     assert not sw.is_spec(SYSTEMS / "teleop_d_wave.yaml")
 

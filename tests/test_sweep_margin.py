@@ -13,12 +13,11 @@ from __future__ import annotations
 import math
 import shutil
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, shipped_teleop_tree
 
 pytest.importorskip("pyarrow")
 
@@ -61,23 +60,10 @@ def test_index_of_maps_values_onto_heat_map_cells():
 @pytest.fixture(scope="module")
 def fr_system(tmp_path_factory) -> cosim.System:
     """The shipped direct force-reflection system (scenario d, part 1), its FMI 2 FMUs built into a temporary tree."""
-    from modelgen.fmu.build import build_fmu
-    from modelgen.fmu.teleop import teleop_components
-
     if shutil.which("gcc") is None:
         pytest.skip("needs gcc")
-    tree = tmp_path_factory.mktemp("margin_tree")
-    systems = tree / "examples" / "systems"
-    systems.mkdir(parents=True)
-    fmus = tree / "generated" / "teleop" / "fmi2"
-    fmus.mkdir(parents=True)
-    src = SYSTEMS / "teleop_d_force_reflection.yaml"
-    shutil.copy(src, systems / src.name)
-    wanted = {Path(c["fmu"]).stem for c in yaml.safe_load(src.read_text(encoding="utf-8"))["components"].values()}
-    for comp in teleop_components():
-        if comp.model_identifier in wanted:
-            build_fmu(comp, 2, fmus / f"{comp.model_identifier}.fmu")
-    return cosim.load_system(systems / src.name)
+    name = "teleop_d_force_reflection.yaml"
+    return cosim.load_system(shipped_teleop_tree(tmp_path_factory.mktemp("margin_tree"), name) / name)
 
 
 def _loop(system: cosim.System, Kf: float, s: complex) -> complex:
