@@ -212,14 +212,17 @@ def sweeps(quick: bool) -> list[str]:
         "## Sweeps (`bench/sweep.py`, Dask LocalCluster, one thread per worker)",
         "",
         "| system | FMUs | run s (direct) | runs | runs/s, 1 worker | runs/s, 2 workers | parallel efficiency "
-        "| overhead per run |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| overhead per run | runs/s, 2 plain processes | machine's efficiency | sweep / plain |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
         f"| {r['system']} | {r['fmus']} | {r['run_s']:.3f} | {r['runs']} | {r['runs_per_s_1_worker']:.3f} | "
-        f"{r['runs_per_s_2_workers']:.3f} | {r['parallel_efficiency']:.1%} | {r['overhead_per_run']:.1%} |",
+        f"{r['runs_per_s_2_workers']:.3f} | {r['parallel_efficiency']:.1%} | {r['overhead_per_run']:.1%} | "
+        f"{r['plain_processes_runs_per_s']:.3f} | {r['machine_efficiency']:.1%} | {r['efficiency_vs_machine']:.1%} |",
         "",
         "- targets: parallel efficiency ≥ 80 % on 2 workers for runs of ≥ 1 s "
         f"({_met(r['parallel_efficiency'] >= 0.8)}), "
         f"overhead per run ≤ 5 % of a 1 s run ({_met(r['overhead_per_run'] <= 0.05)})",
+        "- 2 plain processes: the same runs split between two plain Python processes started together (no Dask): "
+        "the machine's own efficiency for two CPU-bound processes, a ceiling no scheduler can pass",
         "",
     ]
 

@@ -14,9 +14,15 @@ second, then scaled), so that the issue's targets apply to "runs of >= 1 s".  Th
    (runs per second, wall time of :func:`cosim.sweep.sweep` from the call to the returned table, the Parquet
    parts and the result table written).
 
-Reported: R_1, R_2, parallel efficiency R_2 / (2 R_1) (target >= 80 %), and the per-run overhead of the sweep
-machinery on one worker (1 / R_1 - T_run) / T_run (scheduling, transfers, result collection, Parquet; target
-<= 5 %).  The two workers share the machine's cores with the scheduler and this process.
+3. the machine's own ceiling: the same runs split between 2 plain processes (multiprocessing, no Dask), started
+   together after a warm-up run each: rate P_2, and the machine's efficiency P_2 / (2 / T_run) for two
+   CPU-bound processes (on a machine whose two logical CPUs share a physical core, or with other load, it is
+   below 100 % whatever the software does).
+
+Reported: R_1, R_2, parallel efficiency R_2 / (2 R_1) (target >= 80 %), the same relative to the machine's
+ceiling R_2 / P_2, and the per-run overhead of the sweep machinery on one worker (1 / R_1 - T_run) / T_run
+(scheduling, transfers, result collection, Parquet; target <= 5 %).  The two workers share the machine's cores
+with the scheduler and this process.
 """
 
 from __future__ import annotations
@@ -70,6 +76,33 @@ def _sweep_rate(system, design, workers: int, out: Path) -> float:
     return len(design) / wall
 
 
+def _plain_worker(path: str, stop: float, names, rows, barrier, out) -> None:
+    """One plain process of step 3: warm up, wait for the other, then time its share of the runs."""
+    system = replace(load_system(path), stop_time=stop)
+    sw.run_batch(system, names, rows[:1], {})
+    barrier.wait()
+    t = time.perf_counter()
+    sw.run_batch(system, names, rows, {})
+    out.put(time.perf_counter() - t)
+
+
+def _plain_rate(path: str, stop: float, design) -> float:
+    """Runs per second of the design split between 2 plain processes started together (step 3)."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    rows = list(enumerate(tuple(v) for v in design.values))
+    halves = [rows[0::2], rows[1::2]]
+    barrier, out = ctx.Barrier(2), ctx.Queue()
+    procs = [ctx.Process(target=_plain_worker, args=(path, stop, design.names, half, barrier, out)) for half in halves]
+    for p in procs:
+        p.start()
+    walls = [out.get(timeout=3600) for _ in procs]
+    for p in procs:
+        p.join()
+    return len(rows) / max(walls)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("system", nargs="?", default=str(DEFAULT), help="system file (default scenario (d), wave)")
@@ -101,8 +134,10 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         r1 = _sweep_rate(system, design, 1, Path(tmp) / "w1")
         r2 = _sweep_rate(system, design, 2, Path(tmp) / "w2")
+    p2 = _plain_rate(args.system, system.stop_time, design)
     efficiency = r2 / (2 * r1)
     overhead = (1 / r1 - t_run) / t_run
+    machine = p2 * t_run / 2
     out = {
         "system": system.name,
         "fmus": len(system.components),
@@ -112,6 +147,9 @@ def main() -> int:
         "runs_per_s_1_worker": round(r1, 3),
         "runs_per_s_2_workers": round(r2, 3),
         "parallel_efficiency": round(efficiency, 3),
+        "plain_processes_runs_per_s": round(p2, 3),
+        "machine_efficiency": round(machine, 3),
+        "efficiency_vs_machine": round(r2 / p2, 3),
         "overhead_per_run": round(overhead, 4),
         "cpus": os.cpu_count(),
     }
@@ -121,11 +159,15 @@ def main() -> int:
     met = {True: "met", False: "NOT met"}
     print(
         f"{'system':<18}{'FMUs':>5}{'run s':>8}{'sim s':>8}{'runs':>6}{'1 worker/s':>12}{'2 workers/s':>13}"
-        f"{'efficiency':>12}{'overhead':>10}"
+        f"{'efficiency':>12}{'overhead':>10}{'2 plain/s':>11}{'machine':>9}"
     )
     print(
         f"{system.name:<18}{len(system.components):>5}{t_run:>8.3f}{system.stop_time:>8g}{len(design):>6}"
-        f"{r1:>12.3f}{r2:>13.3f}{efficiency:>11.1%}{overhead:>10.1%}"
+        f"{r1:>12.3f}{r2:>13.3f}{efficiency:>11.1%}{overhead:>10.1%}{p2:>11.3f}{machine:>8.1%}"
+    )
+    print(
+        "2 plain/s: the same runs split between 2 plain processes (no Dask); machine: their efficiency, the "
+        f"ceiling of this machine for two CPU-bound processes; the sweep on 2 workers reaches {r2 / p2:.0%} of it"
     )
     print(
         f"targets: parallel efficiency >= {TARGET_EFFICIENCY:.0%} ({met[efficiency >= TARGET_EFFICIENCY]}), "
