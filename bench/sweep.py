@@ -61,9 +61,14 @@ def _stop_time_for(system, seconds: float) -> float:
 
 
 def _sweep_rate(system, design, workers: int, out: Path) -> float:
+    import dask
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    # as cosim.sweep's own LocalCluster: the workers' statistical profiler off
+    with (
+        dask.config.set({"distributed.worker.profile.enabled": False}),
+        LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+    ):
         # one warm-up task per worker (imports, FMU extraction), not counted
         warm = sw.Design(design.names, design.values[: 2 * workers])
         sw.sweep(system, warm, scheduler=cluster.scheduler_address, workers=workers, batch=1, progress=False)

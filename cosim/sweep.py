@@ -780,13 +780,19 @@ def _client(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, A
     from dask.distributed import Client, LocalCluster
 
     if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
+        import dask
+
+        # the workers' statistical profiler samples every thread's stack each 10 ms, taking the GIL from the
+        # Python-heavy runs (measured: 13 % -> 8 % overhead per run on one worker): off in the sweep's own cluster
+        # (on a cluster of your own: DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False for the workers)
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
         try:
             return Client(cluster), cluster
         except BaseException:
