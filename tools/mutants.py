@@ -1,6 +1,6 @@
 """Mutation testing of the C templates: which small deliberate bugs does the test suite miss?
 
-    python tools/mutants.py [--only NAME ...] [--limit N] [--list] [--jobs J]
+    python tools/mutants.py [--only NAME ...] [--limit N] [--lines A-B] [--list] [--jobs J]
 
 For each template of :data:`TARGETS`, every line of C code (comments, preprocessor lines and string literals
 left alone) yields the mutants of :data:`OPERATORS` that apply to it: a relational operator turned into its
@@ -13,7 +13,9 @@ marked ``strict`` (the FMI layer, the channel, the plant: none may survive there
 nothing observable are listed in :data:`EQUIVALENT` with the reason, and reported as such.
 
 A full run takes hours (each mutant rebuilds FMUs); ``--limit`` samples the mutants of each template evenly,
-``--only`` picks templates by name.  ``make mutants`` runs a sample.
+``--only`` picks templates by name, ``--lines A-B`` the mutants of lines A to B only (before sampling; e.g. to
+re-run survivors).  Each result is printed as it comes (``killed``/``survived``) on stderr.  ``make mutants``
+runs a sample.
 """
 
 from __future__ import annotations
@@ -45,7 +47,12 @@ TARGETS: dict[str, tuple[str, tuple[str, ...], bool]] = {
     ),
     "fmu_core": (
         "templates/fmu/fmu_core.c",
-        ("tests/test_plant_fmu.py", "tests/test_fmu_step_bounds.py", "tests/test_channel_fmu.py"),
+        (
+            "tests/test_fmi_layer_contract.py",  # first: fast, and most mutants of the layer fail it
+            "tests/test_plant_fmu.py",
+            "tests/test_fmu_step_bounds.py",
+            "tests/test_channel_fmu.py",
+        ),
         True,
     ),
     "slotine_li": (
@@ -78,7 +85,8 @@ OPERATORS: tuple[tuple[str, str, str], ...] = (
     ("error→ok", r"\bFMU_ERROR\b", "FMU_OK"),
 )
 
-#: mutants that change no observable behaviour, with the reason: (target, operator, the line before, stripped)
+#: mutants that change no observable behaviour, with the reason: (target, operator, the line before, stripped), or
+#: the line after (stripped) where only some mutants of one operator on a line are equivalent
 EQUIVALENT: dict[tuple[str, str, str], str] = {
     (
         "channel",
@@ -90,6 +98,162 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "one→two",
         "if (rt_cholesky_solve(M, rhs, N) != 0) return -1;",
     ): "every caller tests the result against 0 only",
+    (
+        "fmu_core",
+        "or→and",
+        "if (instance == NULL || instance->logger == NULL) return;",
+    ): (
+        "every call has a live instance (fmu_allowed and fmu_unsupported test NULL first) whose logger is "
+        "fmi2_logger or fmi3_logger, never NULL: both operands are always false, so || and && agree"
+    ),
+    (
+        "fmu_core",
+        "one→two",
+        "if ((int)instance->state & states) return 1;",
+    ): "every caller tests !fmu_allowed(...): any non-zero value means the same",
+    (
+        "fmu_core",
+        "one→two",
+        "instance = (FmuInstance *)calloc_fn(1, sizeof(FmuInstance));",
+    ): (
+        "room for two instances is requested and the first used, all of it freed by fmu_free: the same behaviour,"
+        " only more of the host's memory (FMI sets no rule on how much an FMU allocates)"
+    ),
+    (
+        "fmu_core",
+        "one→two",
+        "return -1;",
+    ): "hex_value's callers only test the result < 0 (high < 0 ? ..., high < 0 || low < 0)",
+    (
+        "fmu_core",
+        "one→two",
+        "return 1;",
+    ): "starts_with_nocase's callers only test it for non-zero",
+    (
+        "fmu_core",
+        "one→two",
+        "int high = hex_value(p[1]), low = high < 0 ? -2 : hex_value(p[2]);",
+    ): "low is only tested < 0",
+    (
+        "fmu_core",
+        "ge→gt",
+        'if (n + 1 >= size) return "its path is too long";',
+    ): (
+        "unreachable: the location has < FMU_PATH_MAX bytes (else RESOURCE_TOO_LONG), so the decoded path of a "
+        "file: URI has at most FMU_PATH_MAX - 6 bytes, and the only caller (operator_csv_model.c.j2) passes size "
+        "= FMU_PATH_MAX: n + 1 <= size - 6 always"
+    ),
+    (
+        "fmu_core",
+        "one→two",
+        'if (n + 1 >= size) return "its path is too long";',
+    ): "unreachable, as for ge→gt on this line: n + 2 <= size - 5 always",
+    (
+        "fmu_core",
+        "error→ok",
+        "if (size == 0) return FMU_ERROR;",
+    ): "unreachable: the only caller passes size = FMU_PATH_MAX",
+    (
+        "fmu_core",
+        "ge→gt",
+        "if (strlen(instance->resource_location) >= size) {",
+    ): (
+        "a directory location has at most FMU_PATH_MAX - 1 bytes (else RESOURCE_TOO_LONG) and size is "
+        "FMU_PATH_MAX (the only caller): strlen < size always"
+    ),
+    (
+        "fmu_core",
+        "one→two",
+        "if (n + 1 >= size) {",
+    ): (
+        "differs at n = size - 2 only: the mutant refuses there, the original appends '/' and refuses one line "
+        "later with the same message ('its path is too long'), the only caller's file name (force_table.csv) "
+        "not being empty"
+    ),
+    (
+        "fmu_core",
+        "one→two",
+        ": rt_printable(shown, sizeof shown, instance->resource_location, 1));",
+    ): "rt_printable only tests keep_tail for non-zero",
+    (
+        "fmu_core",
+        "gt→ge",
+        "if (status > FMU_WARNING) instance->state = STATE_ERROR; /* as in fmu_exit_initialization */",
+    ): (
+        "model_initialize, model_outputs and model_step return FMU_OK or FMU_ERROR only "
+        "(templates/fmu/model.c.j2): > and >= FMU_WARNING agree on both"
+    ),
+    (
+        "fmu_core",
+        "gt→ge",
+        "if (status > FMU_WARNING) {",
+    ): (
+        "model_initialize, model_outputs and model_step return FMU_OK or FMU_ERROR only "
+        "(templates/fmu/model.c.j2): > and >= FMU_WARNING agree on both"
+    ),
+    (
+        "fmu_core",
+        "error→ok",
+        'if (!fmu_allowed(instance, "Reset", STATES_ANY)) return FMU_ERROR;',
+    ): "STATE_FATAL is never set, so fmu_allowed(..., STATES_ANY) never refuses: the branch is unreachable",
+    (
+        "fmu_core",
+        "error→ok",
+        "if (!fmu_allowed(instance, function, STATES_ANY)) return FMU_ERROR;",
+    ): "STATE_FATAL is never set, so fmu_allowed(..., STATES_ANY) never refuses: the branch is unreachable",
+    (
+        "fmu_core",
+        "one→two",
+        "settable = 1;",
+    ): "settable is only tested for non-zero",
+    (
+        "fmu_core",
+        "one→two",
+        "instance->inputs_changed = 1;",
+    ): "inputs_changed is only tested for non-zero (fmu_get_real, model_step in model.c.j2)",
+    (
+        "fmu_core",
+        "error→ok",
+        "if (instance == NULL) return FMU_ERROR;",
+    ): (
+        "unreachable: every caller (fmi2_functions.c CHECK_INSTANCE, fmi3_functions.c unsupported) returns before"
+        " for a NULL instance"
+    ),
+    (
+        "fmu_core",
+        "ge→gt",
+        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
+    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
+    (
+        "fmu_core",
+        "le→lt",
+        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
+    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
+    (
+        "fmu_core",
+        "eq→ne",
+        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
+    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
+    (
+        "fmu_core",
+        "and→or",
+        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
+    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
+    (
+        "fmu_core",
+        "or→and",
+        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
+    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
+    (
+        "fmu_core",
+        "one→two",
+        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
+    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
+    (
+        "fmu_core",
+        "two→one",
+        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
+    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
 }
 
 _SKIP = re.compile(r"^\s*(#|/\*|\*|//|\{#|\{%|$)")
@@ -121,6 +285,14 @@ def mutants(name: str) -> list[Mutant]:
     return out
 
 
+def _equivalence(m: Mutant) -> str | None:
+    """Why ``m`` is equivalent (:data:`EQUIVALENT`, by the line before or after), or None."""
+    for text in (m.before.strip(), m.after.strip()):
+        if (m.target, m.operator, text) in EQUIVALENT:
+            return EQUIVALENT[m.target, m.operator, text]
+    return None
+
+
 def _sample(items: list[Mutant], limit: int | None) -> list[Mutant]:
     if limit is None or len(items) <= limit:
         return items
@@ -131,6 +303,14 @@ def _sample(items: list[Mutant], limit: int | None) -> list[Mutant]:
 def _copy_repository(dest: Path) -> None:
     ignore = shutil.ignore_patterns(".venv", ".git", "generated", "__pycache__", "*.egg-info", ".ruff_cache")
     shutil.copytree(ROOT, dest, ignore=ignore, symlinks=True)
+
+
+def _line_range(text: str) -> tuple[int, int]:
+    first, _, last = text.partition("-")
+    try:
+        return int(first), int(last or first)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected A-B or A (line numbers), got {text!r}") from None
 
 
 def survives(mutant: Mutant, work: Path) -> bool:
@@ -153,6 +333,12 @@ def survives(mutant: Mutant, work: Path) -> bool:
         timeout=1800,
     )
     shutil.rmtree(copy, ignore_errors=True)
+    verdict = "survived" if proc.returncode == 0 else "killed"
+    print(
+        f"{verdict:<9}{TARGETS[mutant.target][0]}:{mutant.line}: {mutant.operator}: {mutant.after.strip()}",
+        file=sys.stderr,
+        flush=True,
+    )
     return proc.returncode == 0
 
 
@@ -160,11 +346,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--only", nargs="*", choices=sorted(TARGETS), help="templates to mutate (default: all)")
     parser.add_argument("--limit", type=int, help="at most N mutants per template, sampled evenly")
+    parser.add_argument(
+        "--lines", type=_line_range, metavar="A-B", help="only the mutants of lines A to B (before --limit)"
+    )
     parser.add_argument("--jobs", type=int, default=1, help="mutants tested at once (default 1)")
     parser.add_argument("--list", action="store_true", help="list the mutants, run nothing")
     args = parser.parse_args(argv)
     names = args.only or sorted(TARGETS)
-    chosen = {name: _sample(mutants(name), args.limit) for name in names}
+    first, last = args.lines or (1, sys.maxsize)
+    chosen = {name: _sample([m for m in mutants(name) if first <= m.line <= last], args.limit) for name in names}
     if args.list:
         for name, items in chosen.items():
             for m in items:
@@ -177,10 +367,10 @@ def main(argv: list[str] | None = None) -> int:
             with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
                 results = list(pool.map(lambda m: survives(m, Path(tmp)), items))
             alive = [m for m, survived in zip(items, results) if survived]
-            equivalent = [m for m in alive if (m.target, m.operator, m.before.strip()) in EQUIVALENT]
+            equivalent = [m for m in alive if _equivalence(m) is not None]
             survivors = [m for m in alive if m not in equivalent]
             for m in equivalent:
-                reason = EQUIVALENT[m.target, m.operator, m.before.strip()]
+                reason = _equivalence(m)
                 print(f"equivalent {TARGETS[name][0]}:{m.line}: {m.operator}: {m.before.strip()}  ({reason})")
             for m in survivors:
                 print(f"SURVIVED {TARGETS[name][0]}:{m.line}: {m.operator}: {m.before.strip()}  →  {m.after.strip()}")
