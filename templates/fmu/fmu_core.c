@@ -6,6 +6,13 @@
 #include <stdio.h>
 #include <string.h>
 
+/* a file separator of the host: '\\' is one on Windows only (elsewhere it is a file name character) */
+#ifdef _WIN32
+#define FMU_IS_SEPARATOR(c) ((c) == '/' || (c) == '\\')
+#else
+#define FMU_IS_SEPARATOR(c) ((c) == '/')
+#endif
+
 static const char *state_name(FmuState state) {
     switch (state) {
     case STATE_INSTANTIATED: return "instantiated";
@@ -146,7 +153,7 @@ FmuStatus fmu_resource_file(FmuInstance *instance, const char *file, char *path,
     }
     if (why == NULL) {
         n = strlen(path);
-        if (n == 0 || (path[n - 1] != '/' && path[n - 1] != '\\')) {
+        if (n == 0 || !FMU_IS_SEPARATOR(path[n - 1])) {
             if (n + 1 >= size) {
                 why = "its path is too long";
             } else {
