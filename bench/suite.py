@@ -207,22 +207,30 @@ def master(quick: bool) -> list[str]:
 
 def sweeps(quick: bool) -> list[str]:
     args = [str(BENCH / "sweep.py"), "--runs", "6" if quick else "16", "--run-seconds", "0.3" if quick else "1.0"]
+    if quick:
+        args += ["--repeat", "1"]
     (r,) = _run_json(args)
     return [
-        "## Sweeps (`bench/sweep.py`, Dask LocalCluster, one thread per worker)",
+        "## Sweeps (`bench/sweep.py`, Dask LocalCluster, one thread per worker; best of "
+        f"{r['repeat']} interleaved rounds)",
         "",
         "| system | FMUs | run s (direct) | runs | runs/s, 1 worker | runs/s, 2 workers | parallel efficiency "
-        "| overhead per run | runs/s, 2 plain processes | machine's efficiency | sweep / plain |",
+        "| machinery overhead per run | 2 workers busy | runs/s, 2 plain processes | machine's efficiency |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
         f"| {r['system']} | {r['fmus']} | {r['run_s']:.3f} | {r['runs']} | {r['runs_per_s_1_worker']:.3f} | "
-        f"{r['runs_per_s_2_workers']:.3f} | {r['parallel_efficiency']:.1%} | {r['overhead_per_run']:.1%} | "
-        f"{r['plain_processes_runs_per_s']:.3f} | {r['machine_efficiency']:.1%} | {r['efficiency_vs_machine']:.1%} |",
+        f"{r['runs_per_s_2_workers']:.3f} | {r['parallel_efficiency']:.1%} | {r['machinery_overhead_per_run']:.1%} | "
+        f"{r['workers_busy_2']:.1%} | {r['plain_processes_runs_per_s']:.3f} | {r['machine_efficiency']:.1%} |",
         "",
-        "- targets: parallel efficiency ≥ 80 % on 2 workers for runs of ≥ 1 s "
-        f"({_met(r['parallel_efficiency'] >= 0.8)}), "
-        f"overhead per run ≤ 5 % of a 1 s run ({_met(r['overhead_per_run'] <= 0.05)})",
-        "- 2 plain processes: the same runs split between two plain Python processes started together (no Dask): "
-        "the machine's own efficiency for two CPU-bound processes, a ceiling no scheduler can pass",
+        "- targets: parallel efficiency R_2 / (2 R_1) ≥ 80 % on 2 workers for runs of ≥ 1 s "
+        f"({_met(r['parallel_efficiency'] >= 0.8)}), overhead of the sweep machinery ≤ 5 % of a 1 s run "
+        f"({_met(r['machinery_overhead_per_run'] <= 0.05)})",
+        "- machinery overhead: one sweep on one worker, its wall time over the time its tasks computed (the "
+        "scheduler's task stream), minus 1: scheduling, transfers, result collection, Parquet; against separately "
+        f"timed direct runs it reads {r['overhead_per_run']:.1%}, which includes this machine's drift between "
+        f"measurements (per-round rates, 1 worker: {r['spread']['runs_per_s_1_worker']})",
+        "- 2 workers busy: the share of the two workers' time spent computing; 2 plain processes: the same runs "
+        "split between two plain Python processes (no Dask) — the machine's own efficiency for two CPU-bound "
+        "processes, a ceiling no scheduler can pass",
         "",
     ]
 
