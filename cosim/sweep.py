@@ -664,9 +664,25 @@ def _config(system: System, design: Design, metrics: Sequence[str], settings: Ma
 # -------------------------------------------------------------------------------------------------------- sweep
 
 
-def default_batch(runs: int, workers: int) -> int:
-    """Runs per task: about four tasks per worker (load balance), at most 16 runs (resume granularity)."""
-    return max(1, min(16, math.ceil(runs / (4 * max(workers, 1)))))
+#: seconds of work a task should hold at least (scheduling a task costs a few ms: a batch of short runs amortises
+#: it), and the estimated wall time per FMU macro step used to guess a run's length (measured: about 2 us)
+TASK_SECONDS, SECONDS_PER_FMU_STEP = 0.5, 2e-6
+
+
+def default_batch(runs: int, workers: int, run_seconds: float | None = None) -> int:
+    """Runs per task: about four tasks per worker (load balance), at most 16 runs (resume granularity); with an
+    estimate ``run_seconds`` of one run, no more runs than make :data:`TASK_SECONDS` (runs of a second or more go
+    one per task, so the last tasks leave a worker idle for one run at most)."""
+    size = max(1, min(16, math.ceil(runs / (4 * max(workers, 1)))))
+    if run_seconds is not None and run_seconds > 0:
+        size = max(1, min(size, math.ceil(TASK_SECONDS / run_seconds)))
+    return size
+
+
+def estimated_run_seconds(system: System) -> float:
+    """A rough wall time of one run: macro steps x FMU steps per macro step x :data:`SECONDS_PER_FMU_STEP`."""
+    steps = system.stop_time / system.step
+    return steps * sum(1.0 / c.every for c in system.components.values()) * SECONDS_PER_FMU_STEP
 
 
 def _prepare_out(out: Path, design: Design, config: dict) -> dict[int, dict]:
@@ -758,7 +774,7 @@ def sweep(
     todo = [k for k in range(len(design)) if k not in done]
     rows = list(done.values())
     if todo:
-        size = batch or default_batch(len(todo), workers)
+        size = batch or default_batch(len(todo), workers, estimated_run_seconds(system))
         if isinstance(size, bool) or not isinstance(size, int) or size < 1:
             raise ValueError(f"batch: expected a whole number >= 1, got {batch!r}")
         batches = [todo[i : i + size] for i in range(0, len(todo), size)]

@@ -465,3 +465,17 @@ def test_a_worker_reuses_its_instances_and_runs_alike(wave_system, monkeypatch):
         pool.close()
     fresh = sw.run_batch(wave_system, PARAMS, runs, {"reuse_instances": False, "window": WINDOW})
     assert reused == fresh and reused[0] == {**reused[2], "run": 0} and reused[0] != {**reused[1], "run": 0}
+
+
+def test_default_batch_balances_long_runs_and_amortises_short_ones(wave_system):
+    """About four tasks per worker, at most 16 runs per task; runs estimated at a second or more go one per task
+    (the tail leaves a worker idle for one run at most), short ones fill a task to about TASK_SECONDS."""
+    assert sw.default_batch(16, 2) == 2
+    assert sw.default_batch(16, 2, 1.0) == 1
+    assert sw.default_batch(1000, 2, 0.01) == 16  # 50 runs would make 0.5 s: the cap of 16 holds
+    assert sw.default_batch(1000, 2, 0.1) == 5
+    assert sw.default_batch(3, 4, 0.001) == 1
+    # 7 FMUs stepping every 1 ms for STOP s at about 2 us per FMU step
+    n = len(wave_system.components)
+    assert n == 7
+    assert sw.estimated_run_seconds(wave_system) == pytest.approx(n * (STOP / 0.001) * sw.SECONDS_PER_FMU_STEP)
