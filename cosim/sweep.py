@@ -790,7 +790,9 @@ def sweep(
 
 
 def _client(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, Any]:
-    """(client, cluster or None): a LocalCluster of ``workers`` single-threaded processes, or the scheduler."""
+    """(client, cluster or None, or False for a client not ours): a LocalCluster of ``workers`` single-threaded
+    processes, or the scheduler at ``scheduler`` — through this process's default Client when that is connected to
+    it (a second Client in one process received its results late: the last ones 4 s after the tasks ended)."""
     import logging
 
     from dask.distributed import Client, LocalCluster
@@ -814,6 +816,14 @@ def _client(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, A
         except BaseException:
             cluster.close()
             raise
+    try:  # a Client of this process already connected to that scheduler (a notebook's): use it
+        from dask.distributed import default_client
+
+        existing = default_client()
+        if existing.status == "running" and existing.scheduler.address == scheduler:
+            return existing, False
+    except (ValueError, AttributeError):  # no default client
+        pass
     return Client(scheduler, timeout=timeout), None
 
 
@@ -829,7 +839,7 @@ def _run_batches(
     timeout: float,
 ) -> list[dict]:
     """Submit the batches, collect their rows as they finish (and write each as a part file)."""
-    from dask.distributed import as_completed
+    from dask.distributed import wait
     from tqdm import tqdm
 
     client, cluster = _client(scheduler, workers, timeout)
@@ -845,7 +855,7 @@ def _run_batches(
             return fut
 
         pending: dict[str, list[int]] = {}
-        futures = as_completed([submit(b) for b in batches])
+        active = {submit(b) for b in batches}
         total = sum(len(b) for b in batches)
         with tqdm(
             total=total,
@@ -855,25 +865,29 @@ def _run_batches(
             file=sys.stderr,
             leave=False,
         ) as bar:
-            for fut in futures:
-                runs = pending.pop(fut.key)
-                try:
-                    got = fut.result()
-                except Exception as exc:  # the task was lost (a worker died, e.g. an FMU crashed the process)
-                    if len(runs) > 1:  # again, one run per task: only the culprit fails
-                        for k in runs:
-                            futures.add(submit([k]))
-                        continue
-                    got = [{"run": runs[0], "status": "failed", "error": _one_line(f"{type(exc).__name__}: {exc}")}]
-                rows += got
-                if out is not None:
-                    metrics = metric_names(system)
-                    part = out / "parts" / f"part-{min(runs):08d}-{max(runs):08d}.parquet"
-                    write_parquet(_frame(design, metrics, got), part)
-                bar.update(len(got))
+            while active:
+                done, active = wait(active, return_when="FIRST_COMPLETED")
+                for fut in sorted(done, key=lambda f: min(pending[f.key])):
+                    runs = pending.pop(fut.key)
+                    try:
+                        got = fut.result()
+                    except Exception as exc:  # the task was lost (a worker died, e.g. an FMU crashed the process)
+                        if len(runs) > 1:  # again, one run per task: only the culprit fails
+                            for k in runs:
+                                active.add(submit([k]))
+                            continue
+                        error = _one_line(f"{type(exc).__name__}: {exc}")
+                        got = [{"run": runs[0], "status": "failed", "error": error}]
+                    rows += got
+                    if out is not None:
+                        metrics = metric_names(system)
+                        part = out / "parts" / f"part-{min(runs):08d}-{max(runs):08d}.parquet"
+                        write_parquet(_frame(design, metrics, got), part)
+                    bar.update(len(got))
     finally:
-        client.close()
-        if cluster is not None:
+        if cluster is not False:  # not a client of the caller's
+            client.close()
+        if cluster:
             cluster.close()
     return rows
 

@@ -479,3 +479,17 @@ def test_default_batch_balances_long_runs_and_amortises_short_ones(wave_system):
     n = len(wave_system.components)
     assert n == 7
     assert sw.estimated_run_seconds(wave_system) == pytest.approx(n * (STOP / 0.001) * sw.SECONDS_PER_FMU_STEP)
+
+
+def test_a_client_of_the_caller_is_used_and_left_open(first_sweep, wave_system, cluster_address):
+    """With a Client of this process connected to the scheduler (a notebook's), the sweep runs through it (a
+    second Client in the process got its results late) and leaves it open; the table is the same."""
+    from dask.distributed import Client
+
+    table, _ = first_sweep
+    with Client(cluster_address) as mine:
+        design = sw.grid({PARAMS[0]: list(DELAYS), PARAMS[1]: list(GAINS)})
+        again = sw.sweep(wave_system, design, scheduler=cluster_address, window=WINDOW, progress=False)
+        assert mine.status == "running"
+        assert mine.submit(sum, [1, 2]).result() == 3  # still usable
+    assert again.equals(table)
