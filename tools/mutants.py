@@ -42,7 +42,12 @@ TARGETS: dict[str, tuple[str, tuple[str, ...], bool]] = {
     ),
     "plant": (
         "templates/models/manipulator/plant.c.j2",
-        ("tests/test_plant_fmu.py", "tests/test_plant_h1.py", "tests/test_fmu_step_bounds.py"),
+        (
+            "tests/test_plant_fmu.py",
+            "tests/test_plant_h1.py",
+            "tests/test_motor_constants.py",  # the voltage plant (DC motors, Eq. 45)
+            "tests/test_fmu_step_bounds.py",
+        ),
         True,
     ),
     "fmu_core": (
@@ -315,7 +320,11 @@ def _line_range(text: str) -> tuple[int, int]:
 
 def survives(mutant: Mutant, work: Path) -> bool:
     """Apply ``mutant`` in a fresh copy under ``work`` and run its tests there: True if they all pass."""
-    copy = work / f"{mutant.target}-{mutant.line}-{mutant.operator}".replace("→", "-")
+    # a folder of its own: two mutants of one operator on one line (two '*' on it) may run at the same time
+    copy = Path(
+        tempfile.mkdtemp(prefix=f"{mutant.target}-{mutant.line}-{mutant.operator}-".replace("→", "-"), dir=work)
+    )
+    copy.rmdir()
     _copy_repository(copy)
     template = copy / TARGETS[mutant.target][0]
     lines = template.read_text().splitlines(keepends=True)
