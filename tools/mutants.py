@@ -45,7 +45,9 @@ TARGETS: dict[str, tuple[str, tuple[str, ...], bool]] = {
         (
             "tests/test_plant_fmu.py",
             "tests/test_plant_h1.py",
+            "tests/test_plant_parameter_checks.py",  # the checks at their boundaries
             "tests/test_motor_constants.py",  # the voltage plant (DC motors, Eq. 45)
+            "tests/test_motor_drive.py",
             "tests/test_fmu_step_bounds.py",
         ),
         True,
@@ -103,6 +105,22 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "one→two",
         "if (rt_cholesky_solve(M, rhs, N) != 0) return -1;",
     ): "every caller tests the result against 0 only",
+    (
+        "plant",
+        "gt→ge",
+        "dx[2 * N + i] = par->h3_time_constant > 0.0 ? (tau[i] - x3[i]) / par->h3_time_constant : 0.0;",
+    ): (
+        "with h3_time_constant = 0 the lag state x3 is never read (lag = tau[i] above) and is no FMU variable: its "
+        "derivative, 0 or a division by 0, is unobservable"
+    ),
+    (
+        "plant",
+        "gt→ge",
+        "dx[3 * N + i] = par->h1_time_constant > 0.0 ? (par->h1_gain * qd[i] - x1[i]) / par->h1_time_constant : 0.0;",
+    ): (
+        "with h1_time_constant = 0 the H1 state x1 is never read (h1 = h1_gain qd[i] above) and is no FMU variable: "
+        "its derivative, 0 or a division by 0, is unobservable"
+    ),
     (
         "fmu_core",
         "or→and",
