@@ -179,12 +179,7 @@ def _instantiate(
     if md.coSimulation is None:
         raise FMUError(f"{where}: the FMU does not support co-simulation")
     variables = {v.name: v for v in md.modelVariables}
-    for name in spec.parameters:  # before anything is instantiated or unpacked
-        var = variables.get(name)
-        if var is None:
-            raise FMUError(f"{where}: parameters.{name}: no such variable in the FMU")
-        if var.causality not in ("parameter", "input") or var.variability == "constant":
-            raise FMUError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
+    _check_parameters(spec, variables, where)  # before anything is instantiated or unpacked
     unzip = (unpack or unpack_fmu)(spec, where)
     fmi3 = md.fmiVersion.startswith("3")
     log: list[str] = []
@@ -239,6 +234,16 @@ def _instantiate(
     except BaseException as exc:  # FMICallException, fmpy's plain Exception when fmi2Instantiate returns NULL
         _initialisation_failed(inst, exc)
     return inst
+
+
+def _check_parameters(spec: ComponentSpec, variables: dict, where: str) -> None:
+    """Every parameter the spec sets is a parameter or an input of the FMU (an FMUError naming it, if not)."""
+    for name in spec.parameters:
+        var = variables.get(name)
+        if var is None:
+            raise FMUError(f"{where}: parameters.{name}: no such variable in the FMU")
+        if var.causality not in ("parameter", "input") or var.variability == "constant":
+            raise FMUError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
 
 
 def _initialise(inst: Instance, start: float) -> None:
@@ -329,11 +334,11 @@ class InstancePool:
             with self._lock:
                 self.created += 1
             return inst
-        for name in spec.parameters:
-            var = inst.variables.get(name)
-            if var is None or var.causality not in ("parameter", "input") or var.variability == "constant":
-                _discard(inst)
-                return _instantiate(spec, start, None, unpack)  # the same readable error as a new instance
+        try:
+            _check_parameters(spec, inst.variables, f"{spec.name} ({spec.fmu})")
+        except FMUError:
+            self.release_unused(key, inst)
+            raise
         inst.spec = spec
         inst.log.clear()
         try:
@@ -343,6 +348,11 @@ class InstancePool:
         with self._lock:
             self.reused += 1
         return inst
+
+    def release_unused(self, key: tuple, inst: Instance) -> None:
+        """Give back an instance taken but not initialised (still reset): kept for the next run."""
+        with self._lock:
+            self._idle.setdefault(key, []).append(inst)
 
     def release(self, inst: Instance) -> None:
         """Terminate and reset ``inst`` and keep it; freed instead if either call fails."""

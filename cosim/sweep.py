@@ -37,7 +37,7 @@ import sys
 import tempfile
 import threading
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -45,7 +45,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .results import column_of, variable
-from .system import System
+from .system import System, targets, with_parameters
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -188,11 +188,6 @@ def parse_param(text: str) -> tuple[str, str]:
     return key, values.strip()
 
 
-def targets(key: str) -> list[str]:
-    """The ``COMP.NAME`` variables a design parameter sets (``A.x+B.y``: both)."""
-    return [part.strip() for part in key.split("+")]
-
-
 # -------------------------------------------------------------------------------------------------------- designs
 
 
@@ -305,17 +300,6 @@ def make_design(params: Sequence[str], kind: str = "grid", samples: int | None =
 
 
 # ----------------------------------------------------------------------------------------------------- one run
-
-
-def with_parameters(system: System, names: Sequence[str], values: Sequence[float]) -> System:
-    """``system`` with the design parameters ``names`` set to ``values`` (a new System; ``A.x+B.y`` sets both)."""
-    components = dict(system.components)
-    for key, value in zip(names, values, strict=True):
-        for target in targets(key):
-            comp, _, var = target.partition(".")
-            spec = components[comp]
-            components[comp] = replace(spec, parameters={**spec.parameters, var: float(value)})
-    return replace(system, components=components)
 
 
 def check_parameters(system: System, names: Sequence[str]) -> None:

@@ -11,6 +11,7 @@ import os
 import re
 import stat
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -407,3 +408,21 @@ def load_yaml_system(path: Path) -> System:
     source = str(path)
     doc = load_yaml(read_text(path, source), source)
     return parse_system(doc, source, path.parent)
+
+
+def targets(key: str) -> list[str]:
+    """The ``COMP.NAME`` variables a design parameter sets (``A.x+B.y``: both)."""
+    return [part.strip() for part in key.split("+")]
+
+
+def with_parameters(system: System, names: Sequence[str], values: Sequence[float]) -> System:
+    """``system`` with the design parameters ``names`` set to ``values`` (a new System; ``A.x+B.y`` sets both)."""
+    from dataclasses import replace
+
+    components = dict(system.components)
+    for key, value in zip(names, values, strict=True):
+        for target in targets(key):
+            comp, _, var = target.partition(".")
+            spec = components[comp]
+            components[comp] = replace(spec, parameters={**spec.parameters, var: float(value)})
+    return replace(system, components=components)

@@ -366,17 +366,11 @@ def force_reflection_margin_curve(system: System, parameter: str, values: np.nda
     """The one-way delay margin T* (s) of :func:`force_reflection_loop` with ``parameter`` (``COMP.NAME``, any
     parameter the loop depends on: the force gain ``feedback.C2``, a body's mass, the wall's stiffness) set to
     each of ``values`` (``inf`` where the loop is stable for every delay, 0 where it is unstable without delay)."""
-    from dataclasses import replace
+    from ..system import with_parameters
 
-    def with_value(v: float) -> System:
-        components = dict(system.components)
-        for target in parameter.split("+"):  # A.x+B.y: both
-            comp, _, name = target.strip().partition(".")
-            spec = components[comp]
-            components[comp] = replace(spec, parameters={**spec.parameters, name: float(v)})
-        return replace(system, components=components)
-
-    return np.array([force_reflection_loop(with_value(v))["delay_margin"] for v in values])
+    return np.array(
+        [force_reflection_loop(with_parameters(system, [parameter], [float(v)]))["delay_margin"] for v in values]
+    )
 
 
 def _teleop_d_force_reflection(system: System, result: Result) -> list[Check]:
