@@ -1,8 +1,9 @@
 """The generic FMI layer (templates/fmu/fmu_core.c under fmi2_functions.c and fmi3_functions.c) against the rules
 of FMI 2.0 and FMI 3.0, through fmpy's low-level API with our own callbacks (logger, memory): the exact status
 of every call, values unchanged after a rejected call, one logged error per failure (status Error, category
-logStatusError, whatever loggingOn says), the state machine (a call in a wrong state puts the instance in the
-error state, from which Reset leads back), the communication clock and its tolerance, the instance name, and
+logStatusError, whatever loggingOn says; a status the FMU cannot give is Discard, logged as such), the state
+machine (every fmi2Error/fmi3Error, a call in a wrong state or a refused argument, puts the instance in the error
+state, from which Reset leads back), the communication clock and its tolerance, the instance name, and
 the resource location (FMI 2: the file URI forms and their percent-decoding; FMI 3: a directory path), its
 limits and messages.  A C driver under AddressSanitizer covers the boundaries that only a memory checker can see
 (one past the variable table, one past the path buffer) and the bytes the layer must not read (an uninitialised
@@ -267,9 +268,23 @@ class Instance:
             self.t = self.last_successful_time
         return status
 
+    def restart(self, start: float = 0.0, **values: float) -> Instance:
+        """Reset (allowed in every state, the error state included), then :meth:`start`."""
+        assert self.reset() == OK, self.log
+        assert self.errors() == []
+        return self.start(start, **values)
+
+    def in_error_state(self) -> None:
+        """The instance is in the error state: a step is refused as a call in a wrong state (FMI 2.0, 2.1.3:
+        after fmi2Error "the simulation cannot be continued"; FMI 3.0, 2.2.3 likewise), the clock unchanged."""
+        t = self.t
+        assert self.step(0.1) == ERROR
+        self.one_error("DoStep must not be called in state 'error'")
+        assert self.t == t and self.value("time") == t
+
     def errors(self) -> list[Log]:
         """The messages logged since the last call of errors(); each must be an error of category
-        logStatusError (the layer logs nothing else)."""
+        logStatusError (the layer logs nothing else, but for Discard)."""
         logged = list(self.log)
         self.log.clear()
         for entry in logged:
@@ -476,30 +491,35 @@ def test_the_clock_counts_steps_and_restarts_where_the_step_size_changes(built, 
 def test_a_step_is_refused_unless_positive_finite_and_at_the_fmu_time(built, version):
     """FMI 2.0 and 3.0 (DoStep): the communication step size is positive, and currentCommunicationPoint is the
     time the previous step ended at (this layer accepts a difference up to 1e-9 (1 + |t|), a master's rounding).
-    A refused step changes nothing: the time stays, the next correct step works."""
+    A refused step is fmi2Error/fmi3Error: it changes nothing (the time stays), and the instance is in the error
+    state until Reset."""
     inst = _new(built, "env", version).start()
     for h in (0.0, -0.1, -0.0, math.inf, -math.inf, math.nan):
         assert inst.step(h) == ERROR
         inst.one_error("DoStep: communication step", "must be positive and finite")
-    assert inst.value("time") == 0.0
+        assert inst.value("time") == 0.0
+        inst.in_error_state()
+        inst.restart()
     # at t = 0 the tolerance is 1e-9 exactly, both ways
     for t in (1e-9, -1e-9):
         assert inst.step(0.5, t=t) == OK
         assert inst.t == 0.5 and inst.value("time") == 0.5
-        assert inst.reset() == OK
-        inst.start()
+        inst.restart()
     for t in (math.nextafter(1e-9, 1.0), -math.nextafter(1e-9, 1.0), 0.1, math.nan, math.inf):
         assert inst.step(0.5, t=t) == ERROR
         inst.one_error("DoStep: current time", "differs from the FMU's time 0")
-    assert inst.value("time") == 0.0
+        inst.in_error_state()
+        inst.restart()
     # at t = 1 the tolerance is 2e-9
-    assert inst.step(1.0) == OK and inst.t == 1.0
-    assert inst.step(0.5, t=1.0 + 1.5e-9) == OK and inst.t == 1.5
-    assert inst.step(0.5, t=1.5 - 2.4e-9) == OK and inst.t == 2.0
     for t in (2.0 + 3.1e-9, 2.0 - 3.1e-9, -2.0):
+        assert inst.step(1.0) == OK and inst.t == 1.0
+        assert inst.step(0.5, t=1.0 + 1.5e-9) == OK and inst.t == 1.5
+        assert inst.step(0.5, t=1.5 - 2.4e-9) == OK and inst.t == 2.0
         assert inst.step(0.5, t=t) == ERROR
         inst.one_error("DoStep: current time")
-    assert inst.value("time") == 2.0
+        assert inst.value("time") == 2.0
+        inst.in_error_state()
+        inst.restart()
     inst.free()
 
 
@@ -558,9 +578,10 @@ def test_a_rejected_set_changes_nothing(built, version):
     """FMI 2.0 / 3.0: only inputs and (before initialization ends) fixed parameters may be set; outputs,
     the independent variable, and fixed parameters after initialization may not: fmi2Error.  This layer checks
     every value of a call before it applies any: a rejected call (also for a non-finite value, or an unknown value
-    reference) changes nothing."""
+    reference) changes nothing; the instance is then in the error state (the values may be read)."""
     inst = _new(built, "env", version).start(x_s=0.01)
     n = len(inst.vr)
+    unchanged = (OK, [0.01, 0.0, M0, K0, K0 * 0.01, M0, K0])
     for values, words in (
         ({"F_e": 1.0}, "variable 'F_e' (vr 8) cannot be set in state 'step complete'"),
         ({"time": 1.0}, "variable 'time' (vr 0) cannot be set"),
@@ -572,13 +593,21 @@ def test_a_rejected_set_changes_nothing(built, version):
     ):
         assert inst.set(values) == ERROR, values
         inst.one_error("SetReal: ", words)
+        assert inst.get("x_s", "v_s", "M0", "K0", "F_e", "M_e", "K_e") == unchanged
+        inst.in_error_state()
+        inst.restart(x_s=0.01)
     for vr in (n, n + 1, 1000, 2**31, 2**32 - 1):
         assert inst.set_raw(refs(5, vr), 2, doubles(1.0, 1.0)) == ERROR
         inst.one_error(f"SetReal: unknown value reference {vr}")
-        assert inst.get_raw(refs(8, vr), 2, doubles(0.0, 0.0)) == ERROR
+        assert inst.get("x_s", "v_s", "M0", "K0", "F_e", "M_e", "K_e") == unchanged
+        inst.in_error_state()
+        inst.restart(x_s=0.01)
+        got = doubles(-1.0, -1.0)
+        assert inst.get_raw(refs(8, vr), 2, got) == ERROR
         inst.one_error(f"GetReal: unknown value reference {vr}")
-    assert inst.get("x_s", "v_s", "M0", "K0", "F_e", "M_e", "K_e") == (OK, [0.01, 0.0, M0, K0, K0 * 0.01, M0, K0])
-    assert inst.step(0.1) == OK  # still in step mode
+        inst.in_error_state()
+        inst.restart(x_s=0.01)
+    assert inst.step(0.1) == OK
     inst.free()
 
 
@@ -598,15 +627,23 @@ def test_counts_and_null_arrays(built, version):
         args = (None if null_vr else refs(vr["x_s"]), None if null_values else doubles(5.0))
         assert inst.get_raw(args[0], 0, args[1]) == OK
         assert inst.set_raw(args[0], 0, args[1]) == OK
+        assert inst.errors() == []
         assert inst.get_raw(args[0], 1, args[1]) == ERROR
         inst.one_error("GetReal: NULL array")
+        inst.in_error_state()
+        inst.restart(x_s=0.03)
         assert inst.set_raw(args[0], 1, args[1]) == ERROR
         inst.one_error("SetReal: NULL array")
-    assert inst.errors() == []
-    assert inst.get("x_s", "v_s") == (OK, [0.03, 0.0])
+        assert inst.get("x_s", "v_s") == (OK, [0.03, 0.0])
+        inst.in_error_state()
+        inst.restart(x_s=0.03)
     if inst.fmi3:  # FMI 3.0: every variable here is a scalar: nValues must equal nValueReferences
-        assert status_of(inst.fmu.fmi3GetFloat64, inst.c, refs(vr["x_s"]), 1, doubles(0.0, 0.0), 2) == ERROR
-        inst.one_error("nValues (2) must equal nValueReferences (1)")
+        for call, data in ((inst.fmu.fmi3GetFloat64, doubles(0.0, 0.0)), (inst.fmu.fmi3SetFloat64, doubles(7.0, 7.0))):
+            assert status_of(call, inst.c, refs(vr["x_s"]), 1, data, 2) == ERROR
+            inst.one_error("nValues (2) must equal nValueReferences (1)")
+            assert inst.get("x_s") == (OK, [0.03])
+            inst.in_error_state()
+            inst.restart(x_s=0.03)
     inst.free()
 
 
@@ -627,29 +664,63 @@ def test_nothing_is_computed_in_the_error_state(built, version):
 @pytest.mark.parametrize("version", VERSIONS)
 def test_types_without_variables_and_unsupported_functions(built, version):
     """This FMU has Float64 (FMI 2: Real) variables only: for another type, no value references is fine and any
-    is an error.  Functions of capabilities the FMU does not declare fail with a logged error; FMI 2.0
-    fmi2GetStatus: "fmi2Discard ... if the slave is not able to return the required status information"."""
+    is an error.  Functions of capabilities the FMU does not declare fail with a logged error (and the error
+    state).  FMI 2.0 fmi2GetStatus (4.2.3): "fmi2Discard ... if the slave is not able to return the required
+    status information": logged at Discard, the state unchanged; a NULL value pointer is an error."""
     inst = _new(built, "env", version).start()
     value = (c_int * 1)(0)
     if inst.fmi3:
+        refused = (
+            (lambda: status_of(inst.fmu.fmi3GetInt32, inst.c, refs(0), 1, value, 1),
+             "fmi3GetInt32: this FMU has no variables of that type"),
+            (lambda: status_of(inst.fmu.fmi3GetFMUState, inst.c, byref(c_void_p())),
+             "fmi3GetFMUState is not supported by this FMU"),
+        )  # fmt: skip
         assert status_of(inst.fmu.fmi3GetInt32, inst.c, None, 0, None, 0) == OK
-        assert status_of(inst.fmu.fmi3GetInt32, inst.c, refs(0), 1, value, 1) == ERROR
-        inst.one_error("fmi3GetInt32: this FMU has no variables of that type")
-        assert status_of(inst.fmu.fmi3GetFMUState, inst.c, byref(c_void_p())) == ERROR
-        inst.one_error("fmi3GetFMUState is not supported by this FMU")
     else:
+        real, kind_status = c_double(-7.0), c_int(-1)
+        refused = (
+            (lambda: status_of(inst.fmu.fmi2GetInteger, inst.c, refs(0), 1, value),
+             "fmi2GetInteger: this FMU has no variables of that type"),
+            (lambda: status_of(inst.fmu.fmi2GetFMUstate, inst.c, byref(c_void_p())),
+             "fmi2GetFMUstate is not supported by this FMU"),
+            (lambda: status_of(inst.fmu.fmi2CancelStep, inst.c), "fmi2CancelStep is not supported by this FMU"),
+            (lambda: status_of(inst.fmu.fmi2GetStatus, inst.c, fmi2.fmi2DoStepStatus, None),
+             "fmi2GetStatus: value is NULL"),
+            (lambda: status_of(inst.fmu.fmi2GetRealStatus, inst.c, fmi2.fmi2LastSuccessfulTime, None),
+             "fmi2GetRealStatus: value is NULL"),
+        )  # fmt: skip
         assert status_of(inst.fmu.fmi2GetInteger, inst.c, None, 0, None) == OK
-        assert status_of(inst.fmu.fmi2GetInteger, inst.c, refs(0), 1, value) == ERROR
-        inst.one_error("fmi2GetInteger: this FMU has no variables of that type")
-        assert status_of(inst.fmu.fmi2GetFMUstate, inst.c, byref(c_void_p())) == ERROR
-        inst.one_error("fmi2GetFMUstate is not supported by this FMU")
-        assert status_of(inst.fmu.fmi2CancelStep, inst.c) == ERROR
-        inst.one_error("fmi2CancelStep is not supported by this FMU")
-        kind_status = c_int(-1)
-        assert status_of(inst.fmu.fmi2GetStatus, inst.c, fmi2.fmi2PendingStatus, byref(kind_status)) == DISCARD
-        inst.one_error("fmi2GetStatus for this status kind is not supported")
+        # a status the slave cannot give: Discard, logged as such, and the run goes on
+        assert inst.step(0.1) == OK
+        for call, kind, out in (
+            (inst.fmu.fmi2GetStatus, fmi2.fmi2PendingStatus, kind_status),
+            (inst.fmu.fmi2GetRealStatus, fmi2.fmi2DoStepStatus, real),
+            (inst.fmu.fmi2GetIntegerStatus, fmi2.fmi2DoStepStatus, c_int(-1)),
+        ):
+            assert status_of(call, inst.c, kind, byref(out)) == DISCARD
+            logged = list(inst.log)
+            inst.log.clear()
+            assert [(e.status, e.category) for e in logged] == [(DISCARD, "logStatusDiscard")], logged
+            assert "does not provide that status" in logged[0].message
+        declared = [getattr(c, "name", c) for c in inst.built.md.logCategories]
+        assert {"logStatusError", "logStatusDiscard"} <= set(declared), declared
+        assert real.value == -7.0 and kind_status.value == -1
+        assert inst.step(0.1) == OK
+        assert status_of(inst.fmu.fmi2GetRealStatus, inst.c, fmi2.fmi2LastSuccessfulTime, byref(real)) == OK
+        assert real.value == 0.2
         assert status_of(inst.fmu.fmi2GetStatus, inst.c, fmi2.fmi2DoStepStatus, byref(kind_status)) == OK
         assert kind_status.value == OK
+        inst.restart()
+    for call, words in refused:
+        assert call() == ERROR
+        inst.one_error(words)
+        inst.in_error_state()
+        if not inst.fmi3:  # fmi2DoStepStatus in the error state: fmi2Error
+            kind_status = c_int(-1)
+            assert status_of(inst.fmu.fmi2GetStatus, inst.c, fmi2.fmi2DoStepStatus, byref(kind_status)) == OK
+            assert kind_status.value == ERROR
+        inst.restart()
     inst.free()
 
 
@@ -908,3 +979,112 @@ def test_the_separator_rule_reads_only_the_path(built, asan_drivers, tmp_path, p
     for location in (bad, bad + "/"):
         out = _drive(asan_drivers["op"], op, location, paint=paint)
         assert f"(file {bad}/{TABLE})" in out, (location, out)
+
+
+# ---- the Windows branch of the resource location, compiled here ---------------------------------------------
+
+WINDOWS_DRIVER = r"""
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#if FMI_VERSION == 2
+#include "fmi2Functions.h"
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                   fmi2String message, ...) {
+    va_list args;
+    (void)env;
+    (void)name;
+    (void)status;
+    printf("%s: ", category);
+    va_start(args, message);
+    vprintf(message, args);
+    va_end(args);
+    printf("\n");
+}
+#else
+#include "fmi3Functions.h"
+
+static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
+    (void)env;
+    (void)status;
+    printf("%s: %s\n", category, message);
+}
+#endif
+
+/* argv: token, resource location; prints the log and the status of entering initialization mode */
+int main(int argc, char **argv) {
+    if (argc != 3) return 2;
+#if FMI_VERSION == 2
+    {
+        fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+        fmi2Component c = fmi2Instantiate("win", fmi2CoSimulation, argv[1], argv[2], &cb, fmi2False, fmi2False);
+        if (c == NULL) return 3;
+        fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+        printf("enter %d\n", (int)fmi2EnterInitializationMode(c));
+        fmi2FreeInstance(c);
+    }
+#else
+    {
+        fmi3Instance c = fmi3InstantiateCoSimulation("win", argv[1], argv[2], fmi3False, fmi3False, fmi3False,
+                                                     fmi3False, NULL, 0, NULL, logger, NULL);
+        if (c == NULL) return 3;
+        printf("enter %d\n", (int)fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3False, 0.0));
+        fmi3FreeInstance(c);
+    }
+#endif
+    return 0;
+}
+"""
+
+#: (FMI version, resource location as a Windows importer passes it, the path of the table the layer makes of it)
+WINDOWS_LOCATIONS = [
+    (2, "file:///C:/fmu/resources", "C:/fmu/resources/" + TABLE),
+    (2, "file:///c:/fmu/resources/", "c:/fmu/resources/" + TABLE),
+    (2, "file:///C|/fmu/resources/", "C:/fmu/resources/" + TABLE),  # the legacy form of the drive
+    (2, "file:/D:/x%20y", "D:/x y/" + TABLE),
+    (2, "file://localhost/E:/res%5C", "E:/res\\" + TABLE),  # an encoded '\' ends the directory
+    (2, "file:///fmu/resources", "/fmu/resources/" + TABLE),  # no drive: as on POSIX
+    (2, "file:///1:/r", "/1:/r/" + TABLE),  # not a drive letter
+    (3, "C:\\fmu\\resources\\", "C:\\fmu\\resources\\" + TABLE),
+    (3, "C:\\fmu\\resources", "C:\\fmu\\resources/" + TABLE),
+    (3, "C:/fmu/resources/", "C:/fmu/resources/" + TABLE),
+]
+
+
+@pytest.fixture(scope="module")
+def windows_drivers(built, tmp_path_factory) -> dict[int, Path]:
+    """The driver above with the operator FMU's sources, fmu_core.c compiled with _WIN32 defined (its only
+    platform branch: the drive letter of a file URI and '\\' as a separator); everything else as on Linux."""
+    out = tmp_path_factory.mktemp("windows")
+    (out / "driver.c").write_text(WINDOWS_DRIVER)
+    exes = {}
+    for version in VERSIONS:
+        sources = built["op", version].unzipped / "sources"
+        objects = []
+        for source in sorted(sources.glob("*.c")):
+            obj = out / f"{version}_{source.stem}.o"
+            windows = ["-D_WIN32"] if source.name == "fmu_core.c" else []
+            cmd = ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", *windows, "-I", str(sources), "-c",
+                   str(source), "-o", str(obj)]  # fmt: skip
+            subprocess.run(cmd, check=True, capture_output=True)
+            objects.append(str(obj))
+        exe = out / f"driver{version}"
+        cmd = ["gcc", "-std=c99", f"-DFMI_VERSION={version}", "-I", str(sources), str(out / "driver.c"), *objects,
+               "-o", str(exe), "-lm"]  # fmt: skip
+        subprocess.run(cmd, check=True, capture_output=True)
+        exes[version] = exe
+    return exes
+
+
+@pytest.mark.parametrize(("version", "location", "path"), WINDOWS_LOCATIONS)
+def test_windows_resource_locations(built, windows_drivers, version, location, path):
+    """On Windows (fmu_core.c built with _WIN32) a file URI's drive letter starts the path (file:///C:/dir →
+    C:/dir, the legacy C| too) and '\\' ends a directory as '/' does; the table's path is in the error message
+    (no such file here)."""
+    proc = subprocess.run(
+        [str(windows_drivers[version]), built["op", version].md.guid, location],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert f"(file {path})" in proc.stdout and proc.stdout.endswith("enter 3\n"), proc.stdout

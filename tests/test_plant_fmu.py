@@ -139,8 +139,10 @@ def test_nan_input_and_wrong_calls_are_errors_not_crashes(fmus, version):
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_a_rejected_set_changes_nothing_and_a_nan_time_is_refused(fmus, version):
-    """SetReal/SetFloat64 of (tau[1] = 5, tau[2] = NaN) is an error and leaves tau[1] as it was (0); doStep at a
-    NaN communication point is an error (|NaN − t| > tol is false: it was accepted and the time became NaN)."""
+    """SetReal/SetFloat64 of (tau[1] = 5, tau[2] = NaN) is an error and leaves tau[1] as it was (1.5); doStep at a
+    NaN communication point is an error (|NaN − t| > tol is false: it was accepted and the time became NaN).  After
+    either the instance is in the error state (FMI: the simulation cannot be continued): a step is refused, the
+    values may be read, and Reset leads back to a fresh instance."""
     plant = Plant(fmus["planar2", version])
     plant.set({"tau[1]": 1.5})
     with pytest.raises(FMICallException) as err:
@@ -148,9 +150,21 @@ def test_a_rejected_set_changes_nothing_and_a_nan_time_is_refused(fmus, version)
     assert err.value.status == 3
     assert plant.get(["tau[1]", "tau[2]"]).tolist() == [1.5, 0.0]
     with pytest.raises(FMICallException) as err:
+        plant.step(1e-3)  # the error state
+    assert err.value.status == 3
+    plant.fmu.reset()
+    if version == 2:
+        plant.fmu.setupExperiment(startTime=0.0)
+    plant.fmu.enterInitializationMode()
+    plant.fmu.exitInitializationMode()
+    plant.t = 0.0
+    assert plant.get(["tau[1]", "tau[2]"]).tolist() == [0.0, 0.0]  # the start values again
+    with pytest.raises(FMICallException) as err:
         plant.fmu.doStep(currentCommunicationPoint=float("nan"), communicationStepSize=1e-3)
     assert err.value.status == 3
-    plant.step(1e-3)  # still at t = 0: the refused calls changed nothing
+    assert plant.get(["time"]).tolist() == [0.0]  # the clock unchanged by the refused step
+    with pytest.raises(FMICallException):
+        plant.step(1e-3)
     plant.close()
 
 

@@ -107,51 +107,55 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 }
 
 /* The status inquiries: allowed once initialization started (else fmi2Error, as for every function called in
- * a wrong state); a status kind this FMU does not provide gives fmi2Discard. */
+ * a wrong state, and for a NULL value); a status kind this FMU does not provide gives fmi2Discard (FMI 2.0,
+ * 4.2.3), the state unchanged. */
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
     CHECK_INSTANCE(c);
     if (!fmu_allowed(INSTANCE, "fmi2GetStatus", STATES_GET)) return fmi2Error;
-    if (s == fmi2DoStepStatus && value != NULL) {
+    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetStatus: value is NULL");
+    if (s == fmi2DoStepStatus) {
         *value = INSTANCE->state == STATE_ERROR ? fmi2Error : fmi2OK;
         return fmi2OK;
     }
-    return fmu_unsupported(INSTANCE, "fmi2GetStatus for this status kind") == FMU_OK ? fmi2OK : fmi2Discard;
+    return (fmi2Status)fmu_not_available(INSTANCE, "fmi2GetStatus for this status kind");
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     CHECK_INSTANCE(c);
     if (!fmu_allowed(INSTANCE, "fmi2GetRealStatus", STATES_GET)) return fmi2Error;
-    if (s == fmi2LastSuccessfulTime && value != NULL) {
+    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetRealStatus: value is NULL");
+    if (s == fmi2LastSuccessfulTime) {
         *value = INSTANCE->time;
         return fmi2OK;
     }
-    return fmu_unsupported(INSTANCE, "fmi2GetRealStatus for this status kind") == FMU_OK ? fmi2OK : fmi2Discard;
+    return (fmi2Status)fmu_not_available(INSTANCE, "fmi2GetRealStatus for this status kind");
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
     CHECK_INSTANCE(c);
     (void)s;
-    (void)value;
     if (!fmu_allowed(INSTANCE, "fmi2GetIntegerStatus", STATES_GET)) return fmi2Error;
-    return fmu_unsupported(INSTANCE, "fmi2GetIntegerStatus") == FMU_OK ? fmi2OK : fmi2Discard;
+    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetIntegerStatus: value is NULL");
+    return (fmi2Status)fmu_not_available(INSTANCE, "fmi2GetIntegerStatus");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     CHECK_INSTANCE(c);
     if (!fmu_allowed(INSTANCE, "fmi2GetBooleanStatus", STATES_GET)) return fmi2Error;
-    if (s == fmi2Terminated && value != NULL) {
+    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetBooleanStatus: value is NULL");
+    if (s == fmi2Terminated) {
         *value = fmi2False;
         return fmi2OK;
     }
-    return fmu_unsupported(INSTANCE, "fmi2GetBooleanStatus for this status kind") == FMU_OK ? fmi2OK : fmi2Discard;
+    return (fmi2Status)fmu_not_available(INSTANCE, "fmi2GetBooleanStatus for this status kind");
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
     CHECK_INSTANCE(c);
     (void)s;
-    (void)value;
     if (!fmu_allowed(INSTANCE, "fmi2GetStringStatus", STATES_GET)) return fmi2Error;
-    return fmu_unsupported(INSTANCE, "fmi2GetStringStatus") == FMU_OK ? fmi2OK : fmi2Discard;
+    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetStringStatus: value is NULL");
+    return (fmi2Status)fmu_not_available(INSTANCE, "fmi2GetStringStatus");
 }
 
 /* Not supported (capability flags say so in modelDescription.xml): log and fail. */

@@ -64,9 +64,8 @@ static fmi3Status unsupported(fmi3Instance instance, const char *function) {
 /* All our variables are scalars: one value per value reference. */
 static int scalar_counts(FmuInstance *instance, const char *function, size_t nValueReferences, size_t nValues) {
     if (nValues == nValueReferences) return 1;
-    fmu_log(instance, FMU_ERROR, "logStatusError",
-            "%s: nValues (%lu) must equal nValueReferences (%lu): all variables of this FMU are scalars", function,
-            (unsigned long)nValues, (unsigned long)nValueReferences);
+    fmu_refuse(instance, "%s: nValues (%lu) must equal nValueReferences (%lu): all variables of this FMU are scalars",
+               function, (unsigned long)nValues, (unsigned long)nValueReferences);
     return 0;
 }
 

@@ -24,23 +24,36 @@ static const char *state_name(FmuState state) {
     }
 }
 
-void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category, const char *format, ...) {
+static void log_message(const FmuInstance *instance, FmuStatus status, const char *category, const char *format,
+                        va_list args) {
     char message[512];
-    va_list args;
     if (instance == NULL || instance->logger == NULL) return;
     if (status == FMU_OK && !instance->logging_on) return;
-    va_start(args, format);
     vsnprintf(message, sizeof message, format, args);
-    va_end(args);
     instance->logger(instance, status, category, message);
+}
+
+void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    log_message(instance, status, category, format, args);
+    va_end(args);
+}
+
+FmuStatus fmu_refuse(FmuInstance *instance, const char *format, ...) {
+    va_list args;
+    if (instance == NULL) return FMU_ERROR;
+    va_start(args, format);
+    log_message(instance, FMU_ERROR, "logStatusError", format, args);
+    va_end(args);
+    if (instance->state != STATE_FATAL) instance->state = STATE_ERROR;
+    return FMU_ERROR;
 }
 
 int fmu_allowed(FmuInstance *instance, const char *function, int states) {
     if (instance == NULL) return 0;
     if ((int)instance->state & states) return 1;
-    fmu_log(instance, FMU_ERROR, "logStatusError", "%s must not be called in state '%s'", function,
-            state_name(instance->state));
-    if (instance->state != STATE_FATAL) instance->state = STATE_ERROR;
+    fmu_refuse(instance, "%s must not be called in state '%s'", function, state_name(instance->state));
     return 0;
 }
 
@@ -110,8 +123,13 @@ static const char *directory_from_uri(const char *uri, char *out, size_t size) {
     }
     if (*p != '/') return "it has no absolute path (expected file:///path or file:/path)";
 #ifdef _WIN32
-    /* file:///C:/dir -> C:/dir */
-    if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;
+    /* file:///C:/dir -> C:/dir; the legacy form file:///C|/dir -> C:/dir */
+    if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) {
+        if (size < 3) return "its path is too long";
+        out[n++] = p[1];
+        out[n++] = ':';
+        p += 3;
+    }
 #endif
     for (; *p != '\0' && *p != '?' && *p != '#'; p++) {
         char c = *p;
@@ -184,9 +202,7 @@ void fmu_free(FmuInstance *instance) {
 FmuStatus fmu_setup(FmuInstance *instance, double start_time) {
     if (!fmu_allowed(instance, "setup/start time", STATE_INSTANTIATED)) return FMU_ERROR;
     if (!isfinite(start_time)) {
-        fmu_log(instance, FMU_ERROR, "logStatusError", "start time is not finite");
-        instance->state = STATE_ERROR;
-        return FMU_ERROR;
+        return fmu_refuse(instance, "start time is not finite");
     }
     instance->start_time = start_time;
     instance->time = start_time;
@@ -237,7 +253,7 @@ FmuStatus fmu_reset(FmuInstance *instance) {
 static const FmuRealVariable *find_real(FmuInstance *instance, unsigned int vr, const char *function) {
     /* value references are 0 .. FMU_N_REALS-1 in table order */
     if (vr < FMU_N_REALS && FMU_REAL_VARIABLES[vr].vr == vr) return &FMU_REAL_VARIABLES[vr];
-    fmu_log(instance, FMU_ERROR, "logStatusError", "%s: unknown value reference %u", function, vr);
+    fmu_refuse(instance, "%s: unknown value reference %u", function, vr);
     return NULL;
 }
 
@@ -248,10 +264,7 @@ static double *real_slot(FmuInstance *instance, const FmuRealVariable *var) {
 FmuStatus fmu_get_real(FmuInstance *instance, const unsigned int vr[], size_t n, double value[]) {
     size_t i;
     if (!fmu_allowed(instance, "GetReal", STATES_GET)) return FMU_ERROR;
-    if (n > 0 && (vr == NULL || value == NULL)) {
-        fmu_log(instance, FMU_ERROR, "logStatusError", "GetReal: NULL array");
-        return FMU_ERROR;
-    }
+    if (n > 0 && (vr == NULL || value == NULL)) return fmu_refuse(instance, "GetReal: NULL array");
     if (instance->inputs_changed && instance->state != STATE_ERROR) {
         FmuStatus status = model_outputs(instance);
         if (status > FMU_WARNING) {
@@ -272,10 +285,7 @@ FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n,
     size_t i;
     if (!fmu_allowed(instance, "SetReal", STATE_INSTANTIATED | STATE_INITIALIZATION | STATE_STEP_COMPLETE))
         return FMU_ERROR;
-    if (n > 0 && (vr == NULL || value == NULL)) {
-        fmu_log(instance, FMU_ERROR, "logStatusError", "SetReal: NULL array");
-        return FMU_ERROR;
-    }
+    if (n > 0 && (vr == NULL || value == NULL)) return fmu_refuse(instance, "SetReal: NULL array");
     /* every value is checked before any is applied: a rejected call changes nothing */
     for (i = 0; i < n; i++) {
         const FmuRealVariable *var = find_real(instance, vr[i], "SetReal");
@@ -293,17 +303,13 @@ FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n,
         default:
             settable = 0;
         }
-        if (!settable) {
-            fmu_log(instance, FMU_ERROR, "logStatusError", "SetReal: variable '%s' (vr %u) cannot be set in state '%s'",
-                    var->name, var->vr, state_name(instance->state));
-            return FMU_ERROR;
-        }
-        if (!isfinite(value[i])) {
-            fmu_log(instance, FMU_ERROR, "logStatusError",
-                    "SetReal: variable '%s' (vr %u) set to a non-finite value (nothing of this call applied)",
-                    var->name, var->vr);
-            return FMU_ERROR;
-        }
+        if (!settable)
+            return fmu_refuse(instance, "SetReal: variable '%s' (vr %u) cannot be set in state '%s'", var->name,
+                              var->vr, state_name(instance->state));
+        if (!isfinite(value[i]))
+            return fmu_refuse(instance,
+                              "SetReal: variable '%s' (vr %u) set to a non-finite value (nothing of this call applied)",
+                              var->name, var->vr);
     }
     for (i = 0; i < n; i++) {
         *real_slot(instance, find_real(instance, vr[i], "SetReal")) = value[i];
@@ -317,15 +323,11 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
     double end;
     size_t i;
     if (!fmu_allowed(instance, "DoStep", STATE_STEP_COMPLETE)) return FMU_ERROR;
-    if (!(step > 0.0) || !isfinite(step)) {
-        fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: communication step %g must be positive and finite", step);
-        return FMU_ERROR;
-    }
-    if (!(fabs(current_time - instance->time) <= 1e-9 * (1.0 + fabs(instance->time)))) { /* NaN fails too */
-        fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: current time %.17g differs from the FMU's time %.17g",
-                current_time, instance->time);
-        return FMU_ERROR;
-    }
+    if (!(step > 0.0) || !isfinite(step))
+        return fmu_refuse(instance, "DoStep: communication step %g must be positive and finite", step);
+    if (!(fabs(current_time - instance->time) <= 1e-9 * (1.0 + fabs(instance->time)))) /* NaN fails too */
+        return fmu_refuse(instance, "DoStep: current time %.17g differs from the FMU's time %.17g", current_time,
+                          instance->time);
     if (step != instance->clock_step) { /* a step of another length: count from here */
         instance->clock_base = instance->time;
         instance->clock_step = step;
@@ -339,12 +341,8 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
     }
     for (i = 0; i < FMU_N_REALS; i++) {
         const FmuRealVariable *var = &FMU_REAL_VARIABLES[i];
-        if ((var->causality == CAUS_OUTPUT || var->causality == CAUS_LOCAL) && !isfinite(*real_slot(instance, var))) {
-            fmu_log(instance, FMU_ERROR, "logStatusError", "DoStep: '%s' became non-finite at t = %.17g", var->name,
-                    end);
-            instance->state = STATE_ERROR;
-            return FMU_ERROR;
-        }
+        if ((var->causality == CAUS_OUTPUT || var->causality == CAUS_LOCAL) && !isfinite(*real_slot(instance, var)))
+            return fmu_refuse(instance, "DoStep: '%s' became non-finite at t = %.17g", var->name, end);
     }
     instance->clock_steps++;
     instance->time = end;
@@ -355,12 +353,15 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
 FmuStatus fmu_no_variables(FmuInstance *instance, const char *function, size_t n) {
     if (!fmu_allowed(instance, function, STATES_ANY)) return FMU_ERROR;
     if (n == 0) return FMU_OK;
-    fmu_log(instance, FMU_ERROR, "logStatusError", "%s: this FMU has no variables of that type", function);
-    return FMU_ERROR;
+    return fmu_refuse(instance, "%s: this FMU has no variables of that type", function);
 }
 
 FmuStatus fmu_unsupported(FmuInstance *instance, const char *function) {
+    return fmu_refuse(instance, "%s is not supported by this FMU", function);
+}
+
+FmuStatus fmu_not_available(FmuInstance *instance, const char *function) {
     if (instance == NULL) return FMU_ERROR;
-    fmu_log(instance, FMU_ERROR, "logStatusError", "%s is not supported by this FMU", function);
-    return FMU_ERROR;
+    fmu_log(instance, FMU_DISCARD, "logStatusDiscard", "%s: this FMU does not provide that status", function);
+    return FMU_DISCARD;
 }

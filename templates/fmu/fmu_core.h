@@ -8,7 +8,13 @@
  *
  * Every entry point first checks that the call is allowed in the current
  * state (a bit mask per function) and returns FMU_ERROR with a log message
- * otherwise.  No memory is allocated after instantiation.
+ * otherwise.  Every FMU_ERROR (a call in a wrong state, a refused argument, a
+ * failed step) leaves the instance in the error state, as FMI 2.0 (2.1.3) and
+ * FMI 3.0 (2.2.3) say: "the simulation cannot be continued"; there only the
+ * Get functions (values for diagnosis), SetDebugLogging, Reset and
+ * FreeInstance are allowed.  A status kind the FMU does not provide is
+ * FMU_DISCARD (the state unchanged).  No memory is allocated after
+ * instantiation.
  *
  * Resources: the resource location given at instantiation (FMI 2: a file://
  * URI, FMI 3: a directory path) is kept as given; fmu_resource_file turns it
@@ -111,6 +117,9 @@ FmuStatus fmu_resource_file(FmuInstance *instance, const char *file, char *path,
 void fmu_free(FmuInstance *instance);
 /* Format a message (at most 511 bytes: put the reason before any path) and hand it to the host logger. */
 void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category, const char *format, ...);
+/* Log an error (format as for fmu_log), enter the error state, return FMU_ERROR (also for a NULL instance). */
+FmuStatus fmu_refuse(FmuInstance *instance, const char *format, ...);
+/* 1 if the instance's state is one of states, else fmu_refuse naming function and state, and 0. */
 int fmu_allowed(FmuInstance *instance, const char *function, int states);
 FmuStatus fmu_setup(FmuInstance *instance, double start_time);
 FmuStatus fmu_enter_initialization(FmuInstance *instance);
@@ -122,5 +131,7 @@ FmuStatus fmu_set_real(FmuInstance *instance, const unsigned int vr[], size_t n,
 FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step);
 FmuStatus fmu_no_variables(FmuInstance *instance, const char *function, size_t n);
 FmuStatus fmu_unsupported(FmuInstance *instance, const char *function);
+/* A status inquiry this FMU cannot answer: logged at Discard, FMU_DISCARD, the state unchanged. */
+FmuStatus fmu_not_available(FmuInstance *instance, const char *function);
 
 #endif /* FMU_CORE_H */

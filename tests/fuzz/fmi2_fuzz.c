@@ -105,12 +105,14 @@ static void expect_ok(fmi2Status s, const char *why) {
 
 /* After a call on a live instance: what its status tells about the state. */
 static void settle(Slot *sl, fmi2Status s) {
-    if (s > fmi2Warning) sl->shadow = S_UNKNOWN;
+    /* every error enters the error state; a discard leaves the state as it was; after fatal nothing is known */
+    if (s == fmi2Error) sl->shadow = S_ERROR;
+    else if (s == fmi2Fatal) sl->shadow = S_UNKNOWN;
 }
 
 static int known(const Slot *sl) {
     return sl->shadow == S_INSTANTIATED || sl->shadow == S_INITIALIZATION || sl->shadow == S_STEP ||
-           sl->shadow == S_TERMINATED;
+           sl->shadow == S_TERMINATED || sl->shadow == S_ERROR;
 }
 
 /* ---- value-reference arrays ---- */
@@ -247,6 +249,7 @@ static void do_get_real(Slot *sl, fmi2Component c, int clean) {
     else if (r.n > 0 && r.unknown) expect_error(s, "a value reference that is not a Real variable");
     else if (r.n > 0 && (r.null || values == NULL)) expect_error(s, "NULL array for n > 0");
     else if (known(sl) && before == S_INSTANTIATED) expect_error(s, "fmi2GetReal is not allowed before initialization");
+    else if (before == S_ERROR) expect_ok(s, "fmi2GetReal is allowed in the error state (values for diagnosis)");
     else if (known(sl) && !sl->dirty) expect_ok(s, "fmi2GetReal of valid variables after default initialization");
     if (s == fmi2OK && values != NULL && before == S_STEP) {
         size_t i;
@@ -280,6 +283,7 @@ static void do_set_real(Slot *sl, fmi2Component c, int clean) {
     else if (r.n > 0 && r.unknown) expect_error(s, "a value reference that is not a Real variable");
     else if (r.n > 0 && (r.null || values == NULL)) expect_error(s, "NULL array for n > 0");
     else if (known(sl) && before == S_TERMINATED) expect_error(s, "fmi2SetReal is not allowed after fmi2Terminate");
+    else if (before == S_ERROR) expect_error(s, "fmi2SetReal is not allowed in the error state");
     else if (known(sl) && before == S_STEP && r.n > 0 && !r.all_step)
         expect_error(s, "only inputs and tunable parameters may be set after initialization");
     if (c != NULL) {
@@ -384,6 +388,8 @@ static void do_transition(Slot *sl, fmi2Component c, int which) {
         char why[160];
         snprintf(why, sizeof why, "%s is not allowed in state %s", names[which], shadow_name(before));
         expect_error(s, why);
+    } else if (known(sl) && which == 3) {
+        expect_ok(s, "fmi2Reset is allowed in every state, the error state included");
     } else if (known(sl) && !sl->dirty) {
         expect_ok(s, "a valid state transition with default parameters");
     }
@@ -456,6 +462,16 @@ static void do_status(Slot *sl, fmi2Component c, int clean, int which) {
     if (known(sl) && before == S_INSTANTIATED && !null)
         expect_error(s, "the fmi2GetXXXStatus functions are not allowed before initialization (the FMI layer "
                         "rejects calls in a wrong state with fmi2Error)");
+    else if (known(sl) && null) expect_error(s, "a NULL value pointer");
+    else if (known(sl) && ((which == 0 && kind == fmi2DoStepStatus) || (which == 1 && kind == fmi2LastSuccessfulTime) ||
+                           (which == 3 && kind == fmi2Terminated)))
+        expect_ok(s, "a status the FMU provides (fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2Terminated)");
+    else if (known(sl) && s != fmi2Discard)
+        fail("%s returned %s for a status kind the FMU does not provide: fmi2Discard is required (FMI 2.0, 4.2.3)",
+             current_call, status_name(s));
+    if (which == 0 && s == fmi2OK && !null && kind == fmi2DoStepStatus && known(sl) &&
+        value_status != (before == S_ERROR ? fmi2Error : fmi2OK))
+        fail("fmi2GetStatus(fmi2DoStepStatus) is %s in state %s", status_name(value_status), shadow_name(before));
     if (s == fmi2OK && !null) {
         if (which == 0 && ((int)value_status < 0 || (int)value_status > (int)fmi2Pending))
             fail("fmi2GetStatus returned OK but an invalid status value %d", (int)value_status);
@@ -647,7 +663,8 @@ static void run_sequence(long index, uint64_t seed) {
 
 /* ---- the table of required statuses ---- */
 
-typedef enum { IN_INSTANTIATED, IN_INITIALIZATION, IN_STEP, IN_TERMINATED } CheckState;
+/* IN_ERROR: after initialization, then a refused DoStep (step size 0) */
+typedef enum { IN_INSTANTIATED, IN_INITIALIZATION, IN_STEP, IN_TERMINATED, IN_ERROR } CheckState;
 typedef enum {
     K_DO_STEP,
     K_DO_STEP_ZERO,
@@ -664,6 +681,7 @@ typedef enum {
     K_EXIT,
     K_TERMINATE,
     K_RESET_THEN_DO_STEP,
+    K_RESET_THEN_RUN,
     K_GET_STATUS,
     K_NULL_INSTANCE
 } CheckCall;
@@ -702,6 +720,15 @@ static const struct {
     {IN_TERMINATED, K_TERMINATE, 1, "Terminate twice"},
     {IN_STEP, K_RESET_THEN_DO_STEP, 1, "DoStep after Reset (the instance is back to instantiated)"},
     {IN_INSTANTIATED, K_GET_STATUS, 1, "GetRealStatus(fmi2LastSuccessfulTime) before initialization"},
+    {IN_ERROR, K_DO_STEP, 1, "DoStep in the error state (after fmi2Error the simulation cannot be continued)"},
+    {IN_ERROR, K_SET_REAL_INPUT, 1, "SetReal of an input in the error state"},
+    {IN_ERROR, K_SETUP, 1, "SetupExperiment in the error state"},
+    {IN_ERROR, K_ENTER, 1, "EnterInitializationMode in the error state"},
+    {IN_ERROR, K_EXIT, 1, "ExitInitializationMode in the error state"},
+    {IN_ERROR, K_TERMINATE, 1, "Terminate in the error state"},
+    {IN_ERROR, K_GET_REAL_ALL, 0, "GetReal of every variable in the error state (values for diagnosis)"},
+    {IN_ERROR, K_GET_STATUS, 0, "GetRealStatus(fmi2LastSuccessfulTime) in the error state"},
+    {IN_ERROR, K_RESET_THEN_RUN, 0, "Reset leaves the error state: a new run (setup, initialization, DoStep) works"},
     {IN_STEP, K_NULL_INSTANCE, 1, "every function with a NULL instance"},
 };
 
@@ -723,6 +750,11 @@ static fmi2Component check_instance(CheckState state) {
     CALL(s, "fmi2ExitInitializationMode", fmi2ExitInitializationMode(c));
     expect_ok(s, "leaving initialization with default parameters");
     if (state == IN_STEP) return c;
+    if (state == IN_ERROR) {
+        CALL(s, "fmi2DoStep", fmi2DoStep(c, 0.0, 0.0, fmi2True));
+        expect_error(s, "DoStep with step size 0");
+        return c;
+    }
     CALL(s, "fmi2Terminate", fmi2Terminate(c));
     expect_ok(s, "terminating after initialization");
     return c;
@@ -821,6 +853,17 @@ static int run_checks(void) {
         case K_RESET_THEN_DO_STEP:
             CALL(s, "fmi2Reset", fmi2Reset(c));
             expect_ok(s, "Reset after initialization");
+            CALL(s, "fmi2DoStep", fmi2DoStep(c, 0.0, 1e-3, fmi2True));
+            break;
+        case K_RESET_THEN_RUN:
+            CALL(s, "fmi2Reset", fmi2Reset(c));
+            expect_ok(s, "Reset in the error state");
+            CALL(s, "fmi2SetupExperiment", fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+            expect_ok(s, "SetupExperiment after Reset");
+            CALL(s, "fmi2EnterInitializationMode", fmi2EnterInitializationMode(c));
+            expect_ok(s, "EnterInitializationMode after Reset");
+            CALL(s, "fmi2ExitInitializationMode", fmi2ExitInitializationMode(c));
+            expect_ok(s, "ExitInitializationMode after Reset");
             CALL(s, "fmi2DoStep", fmi2DoStep(c, 0.0, 1e-3, fmi2True));
             break;
         case K_GET_STATUS: {

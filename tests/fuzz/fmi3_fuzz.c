@@ -93,12 +93,14 @@ static void expect_ok(fmi3Status s, const char *why) {
 }
 
 static void settle(Slot *sl, fmi3Status s) {
-    if (s > fmi3Warning) sl->shadow = S_UNKNOWN;
+    /* every error enters the error state; a discard leaves the state as it was; after fatal nothing is known */
+    if (s == fmi3Error) sl->shadow = S_ERROR;
+    else if (s == fmi3Fatal) sl->shadow = S_UNKNOWN;
 }
 
 static int known(const Slot *sl) {
     return sl->shadow == S_INSTANTIATED || sl->shadow == S_INITIALIZATION || sl->shadow == S_STEP ||
-           sl->shadow == S_TERMINATED;
+           sl->shadow == S_TERMINATED || sl->shadow == S_ERROR;
 }
 
 /* ---- value-reference arrays ---- */
@@ -261,6 +263,7 @@ static void do_get_float64(Slot *sl, fmi3Instance c, int clean) {
     else if (r.n > 0 && r.unknown) expect_error(s, "a value reference that is not a Float64 variable");
     else if (r.n > 0 && (r.null || values == NULL)) expect_error(s, "NULL array for n > 0");
     else if (known(sl) && before == S_INSTANTIATED) expect_error(s, "fmi3GetFloat64 before initialization");
+    else if (before == S_ERROR) expect_ok(s, "fmi3GetFloat64 is allowed after an error (values for diagnosis)");
     else if (known(sl) && !sl->dirty) expect_ok(s, "fmi3GetFloat64 of valid variables after default initialization");
     if (s == fmi3OK && values != NULL && before == S_STEP) {
         size_t i;
@@ -298,6 +301,7 @@ static void do_set_float64(Slot *sl, fmi3Instance c, int clean) {
     else if (r.n > 0 && r.unknown) expect_error(s, "a value reference that is not a Float64 variable");
     else if (r.n > 0 && (r.null || values == NULL)) expect_error(s, "NULL array for n > 0");
     else if (known(sl) && before == S_TERMINATED) expect_error(s, "fmi3SetFloat64 after fmi3Terminate");
+    else if (before == S_ERROR) expect_error(s, "fmi3SetFloat64 after an error (the error state)");
     else if (known(sl) && before == S_STEP && r.n > 0 && !r.all_step)
         expect_error(s, "only inputs and tunable parameters may be set in Step Mode");
     if (c != NULL) {
@@ -435,6 +439,8 @@ static void do_transition(Slot *sl, fmi3Instance c, int which) {
         char why[160];
         snprintf(why, sizeof why, "%s is not allowed in state %s", names[which], shadow_name(before));
         expect_error(s, why);
+    } else if (known(sl) && which == 2) {
+        expect_ok(s, "fmi3Reset is allowed in every state, also after an error");
     } else if (known(sl) && !sl->dirty) {
         expect_ok(s, "a valid state transition with default parameters");
     }
@@ -730,7 +736,8 @@ static void run_sequence(long index, uint64_t seed) {
 
 /* ---- the table of required statuses ---- */
 
-typedef enum { IN_INSTANTIATED, IN_INITIALIZATION, IN_STEP, IN_TERMINATED } CheckState;
+/* IN_ERROR: in Step Mode, then a refused DoStep (step size 0) */
+typedef enum { IN_INSTANTIATED, IN_INITIALIZATION, IN_STEP, IN_TERMINATED, IN_ERROR } CheckState;
 typedef enum {
     K_DO_STEP,
     K_DO_STEP_ZERO,
@@ -747,6 +754,7 @@ typedef enum {
     K_EXIT,
     K_TERMINATE,
     K_RESET_THEN_DO_STEP,
+    K_RESET_THEN_RUN,
     K_UPDATE_DISCRETE_STATES,
     K_NULL_INSTANCE
 } CheckCall;
@@ -785,6 +793,14 @@ static const struct {
     {IN_TERMINATED, K_TERMINATE, 1, "Terminate twice"},
     {IN_STEP, K_RESET_THEN_DO_STEP, 1, "DoStep after Reset (the instance is back to Instantiated)"},
     {IN_INSTANTIATED, K_UPDATE_DISCRETE_STATES, 1, "UpdateDiscreteStates before initialization"},
+    {IN_ERROR, K_DO_STEP, 1, "DoStep after an error (fmi3Error: the simulation cannot be continued)"},
+    {IN_ERROR, K_SET_INPUT, 1, "SetFloat64 of an input after an error"},
+    {IN_ERROR, K_ENTER, 1, "EnterInitializationMode after an error"},
+    {IN_ERROR, K_EXIT, 1, "ExitInitializationMode after an error"},
+    {IN_ERROR, K_TERMINATE, 1, "Terminate after an error"},
+    {IN_ERROR, K_UPDATE_DISCRETE_STATES, 1, "UpdateDiscreteStates after an error"},
+    {IN_ERROR, K_GET_ALL, 0, "GetFloat64 of every variable after an error (values for diagnosis)"},
+    {IN_ERROR, K_RESET_THEN_RUN, 0, "Reset after an error: a new run (initialization, DoStep) works"},
     {IN_STEP, K_NULL_INSTANCE, 1, "every function with a NULL instance"},
 };
 
@@ -803,6 +819,13 @@ static fmi3Instance check_instance(CheckState state) {
     CALL(s, "fmi3ExitInitializationMode", fmi3ExitInitializationMode(c));
     expect_ok(s, "leaving initialization with default parameters");
     if (state == IN_STEP) return c;
+    if (state == IN_ERROR) {
+        fmi3Boolean b[3];
+        fmi3Float64 last;
+        CALL(s, "fmi3DoStep", fmi3DoStep(c, 0.0, 0.0, fmi3True, &b[0], &b[1], &b[2], &last));
+        expect_error(s, "DoStep with step size 0");
+        return c;
+    }
     CALL(s, "fmi3Terminate", fmi3Terminate(c));
     expect_ok(s, "terminating in Step Mode");
     return c;
@@ -913,6 +936,15 @@ static void run_checks(void) {
         case K_RESET_THEN_DO_STEP:
             CALL(s, "fmi3Reset", fmi3Reset(c));
             expect_ok(s, "Reset in Step Mode");
+            CALL(s, "fmi3DoStep", fmi3DoStep(c, 0.0, 1e-3, fmi3True, &b[0], &b[1], &b[2], &next));
+            break;
+        case K_RESET_THEN_RUN:
+            CALL(s, "fmi3Reset", fmi3Reset(c));
+            expect_ok(s, "Reset after an error");
+            CALL(s, "fmi3EnterInitializationMode", fmi3EnterInitializationMode(c, fmi3False, 0, 0, fmi3False, 0));
+            expect_ok(s, "EnterInitializationMode after Reset");
+            CALL(s, "fmi3ExitInitializationMode", fmi3ExitInitializationMode(c));
+            expect_ok(s, "ExitInitializationMode after Reset");
             CALL(s, "fmi3DoStep", fmi3DoStep(c, 0.0, 1e-3, fmi3True, &b[0], &b[1], &b[2], &next));
             break;
         case K_UPDATE_DISCRETE_STATES:

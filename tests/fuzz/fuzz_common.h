@@ -322,10 +322,12 @@ static void start_sequence(long index, uint64_t base_seed) {
 
 /* ---- shadow state: what the driver knows of an instance's state ---- */
 
-typedef enum { S_NONE, S_INSTANTIATED, S_INITIALIZATION, S_STEP, S_TERMINATED, S_UNKNOWN } Shadow;
+/* S_ERROR: the FMU returned an error: FMI 2.0 (2.1.3) and 3.0 (2.2.3): "the simulation cannot be continued"
+ * (the getters, SetDebugLogging, Reset and FreeInstance remain); our FMUs enforce it for every error. */
+typedef enum { S_NONE, S_INSTANTIATED, S_INITIALIZATION, S_STEP, S_TERMINATED, S_ERROR, S_UNKNOWN } Shadow;
 
 static const char *shadow_name(Shadow s) {
-    static const char *names[] = {"none", "instantiated", "initialization", "step", "terminated", "unknown"};
+    static const char *names[] = {"none", "instantiated", "initialization", "step", "terminated", "error", "unknown"};
     return names[s];
 }
 
