@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import fmpy
@@ -260,3 +262,121 @@ def test_capacity_check_at_its_edge(fmus, variant, version, case):
     want = needed(p["delay"], p.get("delay_amplitude", 0.0), p.get("jitter", 0.0), H) <= CAP
     assert needed(p["delay"], p.get("delay_amplitude", 0.0), p.get("jitter", 0.0), H) in (CAP, CAP + 1)
     assert _initializes(fmus[variant, version], p) == want
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the parameter checks at their boundaries (templates/models/channel/channel.c.j2, block check)
+
+UP, DOWN = math.inf, -math.inf
+TWO_53 = 2.0**53
+
+#: (variant, parameters, the message logged): each refused at exitInitializationMode, past its boundary by one ulp
+#: (or the smallest number) where the boundary is a value
+REFUSED = [
+    ("delay", {"delay": -5e-324}, "the delay must be >= 0 (delay = -4.9"),
+    ("delay", {"delay_amplitude": math.nextafter(4 * H, UP)}, "need delay >= |delay_amplitude| (T(t) >= 0)"),
+    ("delay", {"delay_amplitude": -math.nextafter(4 * H, UP)}, "need delay >= |delay_amplitude| (T(t) >= 0)"),
+    ("delay", {"delay_frequency": -5e-324}, "delay_frequency must be >= 0"),
+    ("delay", {"jitter": -5e-324}, "jitter must be >= 0"),
+    ("delay", {"loss": -5e-324}, "need 0 <= loss <= 1"),
+    ("delay", {"loss": math.nextafter(1.0, UP)}, "need 0 <= loss <= 1"),
+    ("delay", {"seed": -5e-324}, "the seed must be an integer in [0, 2^53]"),
+    ("delay", {"seed": math.nextafter(TWO_53, UP)}, "the seed must be an integer in [0, 2^53]"),
+    ("delay", {"seed": 0.5}, "the seed must be an integer in [0, 2^53]"),
+    ("delay", {"min_step": 0.0}, "min_step must be positive (min_step = 0)"),
+    ("delay", {"min_step": -H}, "min_step must be positive"),
+    ("delay_strict", {"delay": 0.0}, "this variant has no direct feedthrough and needs delay - |delay_amplitude|"),
+    ("delay_strict", {"delay": H * (1 - 2e-9)}, "this variant has no direct feedthrough"),
+    (
+        "delay_strict",
+        {"delay": 4 * H, "delay_amplitude": 3 * H + 1e-12},
+        f"(delay - |delay_amplitude| = {4 * H - (3 * H + 1e-12):.15g}, min_step = {H:.15g})",
+    ),
+]
+
+#: (variant, parameters): on the accepted side of each boundary, the boundary itself where it is a value
+ACCEPTED = [
+    ("delay", {"delay": 0.0}),
+    ("delay", {"delay_amplitude": 4 * H}),
+    ("delay", {"delay_amplitude": -4 * H}),
+    ("delay", {"delay_frequency": 0.0, "delay_amplitude": 2 * H}),
+    ("delay", {"jitter": 0.0}),
+    ("delay", {"loss": 0.0}),
+    ("delay", {"loss": 1.0}),
+    ("delay", {"seed": 0.0}),
+    ("delay", {"seed": TWO_53}),
+    ("delay", {"min_step": 14 * H}),
+    ("delay_strict", {"delay": H}),
+    ("delay_strict", {"delay": H * (1 - 1e-10)}),  # within the check's relative tolerance 1e-9
+    ("delay_strict", {"delay": H * (1 - 1e-9)}),  # on it, to the bit
+    ("delay_strict", {"delay": 4 * H, "delay_amplitude": 3 * H}),
+]
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize(("variant", "params", "message"), REFUSED)
+def test_a_parameter_past_its_boundary_is_refused_by_name(fmus, capsys, version, variant, params, message):
+    ch = _driver(fmus[variant, version], params)
+    with pytest.raises(FMICallException):
+        ch.exit_initialization()
+    ch.close()
+    log = capsys.readouterr().out
+    assert message in log, log
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize(("variant", "params"), ACCEPTED)
+def test_a_parameter_on_the_accepted_side_initialises_and_runs(fmus, version, variant, params):
+    """Initialises with the value in force (read back), and runs 20 steps with the outputs finite."""
+    ch = _driver(fmus[variant, version], params)
+    ch.exit_initialization()
+    assert list(ch.get(list(params))) == list(params.values())
+    for k in range(20):
+        ch.set({"fwd_in[1]": math.sin(k), "bwd_in[1]": math.cos(k)})
+        ch.step(H)
+        assert np.all(np.isfinite(ch.get(["fwd_out[1]", "bwd_out[1]"])))
+    ch.close()
+
+
+@pytest.mark.parametrize("wave", [False, True])
+def test_the_feedthrough_variant_runs_clean_under_ubsan(tmp_path, wave):
+    """Zero delay with jitter and loss (every branch of the zero-delay case, both directions) in an FMU built with
+    -fsanitize=undefined and run by fmpy in a child process: no undefined behaviour reported (each report aborts
+    the run), the outputs finite."""
+    sanitize = "gcc -fsanitize=undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+    comp = channel_component(signals=2, capacity=CAP, wave=wave, defaults={"delay": 0.0, "min_step": H})
+    path = build_fmu(comp, 3, tmp_path / f"{comp.model_identifier}.fmu", compiler=sanitize)
+    script = (
+        "import sys, fmpy, numpy as np\n"
+        "r = fmpy.simulate_fmu(sys.argv[1], stop_time=0.25, output_interval=2.0**-10, fmi_call_logger=None,\n"
+        "    start_values={'delay': 0.0, 'jitter': 2e-9, 'loss': 0.3, 'seed': 3})\n"
+        "assert all(np.all(np.isfinite(r[n])) for n in r.dtype.names), 'non-finite output'\n"
+        "print(len(r))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", script, str(path)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and "runtime error" not in proc.stderr, proc.stderr[-2000:]
+    assert int(proc.stdout.split()[-1]) == 257
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_the_strict_variant_refuses_a_step_longer_than_the_minimum_delay(fmus, capsys, version):
+    """Without declared feedthrough a sample must not arrive within the step that sends it: a communication step
+    up to the minimum delay delay - |delay_amplitude| (here 4h - 2h), with a relative tolerance of 1e-9, is taken;
+    one ulp more is refused, naming the step and the minimum delay."""
+    params = {"delay": 4 * H, "delay_amplitude": 2 * H, "delay_frequency": 3.0}
+    bound = (4 * H - 2 * H) * (1.0 + 1e-9)
+    for h, taken in ((2 * H, True), (bound, True), (math.nextafter(bound, UP), False), (3 * H, False)):
+        ch = _driver(fmus["delay_strict", version], params)
+        ch.exit_initialization()
+        ch.step(H)
+        if taken:
+            ch.step(h)
+            ch.step(H)
+        else:
+            capsys.readouterr()
+            with pytest.raises(FMICallException):
+                ch.step(h)
+            log = capsys.readouterr().out
+            assert "the communication step exceeds the minimum delay" in log, log
+            assert f"(step = {h:.15g}, minimum delay = {2 * H:.15g})" in log, log
+        ch.close()

@@ -128,22 +128,29 @@ class Stream:
         return (((s * 0x2545F4914F6CDD1D) & M64) >> 11) / 2.0**53
 
 
-def reference(times: np.ndarray, x: np.ndarray, p: dict, backward: bool = False) -> np.ndarray:
-    """Received values at times[k]: the newest sample j <= k that has arrived at some t_k' <= k."""
+def shown_indices(times: np.ndarray, p: dict, backward: bool = False) -> list[int]:
+    """At each times[k], the index j <= k of the sample shown: the newest that has arrived (not lost, stamp +
+    jitter <= t - T(t) + 1e-9 (1 + |t|)) at some t_k' <= t_k; -1 while there is none."""
     stream = Stream(int(p.get("seed", 1)), backward)
     fates = []
     for _ in times:
         u_loss, u_jitter = stream.uniform(), stream.uniform()
         fates.append((u_loss < p.get("loss", 0.0), p.get("jitter", 0.0) * u_jitter))
-    out, newest = [], -1
+    shown, newest = [], -1
     for k, t in enumerate(times):
         T = p["delay"] + p.get("delay_amplitude", 0.0) * math.sin(2 * math.pi * p.get("delay_frequency", 0.0) * t)
         threshold = t - T + 1e-9 * (1 + abs(t))
         for j in range(newest + 1, k + 1):
             if not fates[j][0] and times[j] + fates[j][1] <= threshold:
                 newest = j
-        out.append(x[newest] if newest >= 0 else np.full(x.shape[1], p.get("initial_value", 0.0)))
-    return np.array(out)
+        shown.append(newest)
+    return shown
+
+
+def reference(times: np.ndarray, x: np.ndarray, p: dict, backward: bool = False) -> np.ndarray:
+    """Received values at times[k]: x of the sample shown (:func:`shown_indices`), the initial value before."""
+    initial = np.full(x.shape[1], p.get("initial_value", 0.0))
+    return np.array([x[j] if j >= 0 else initial for j in shown_indices(times, p, backward)])
 
 
 def random_inputs(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -274,6 +281,104 @@ def test_jitter_and_loss_match_the_python_model(fmus, version):
     times, yf, yb = run_delay(fmus["delay", version], p, fwd, bwd)
     np.testing.assert_array_equal(yf, reference(times, fwd, p))
     np.testing.assert_array_equal(yb, reference(times, bwd, p, backward=True))
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_zero_delay_with_jitter_and_loss_matches_the_python_model(fmus, version):
+    """The variant with feedthrough at delay 0: a sample is passed through at once unless it is lost or jittered
+    past the tolerance 1e-9 (1 + |t|); then a later step shows it.  Both directions, each with its own stream of
+    loss flags and jitters (Python model: reference()).  A jitter of up to 2e-9 puts about half the samples past
+    the tolerance."""
+    p = {"delay": 0.0, "jitter": 2e-9, "loss": 0.3, "seed": 31}
+    fwd, bwd = random_inputs(600, seed=8)
+    times, yf, yb = run_delay(fmus["delay", version], p, fwd, bwd)
+    ref_f, ref_b = reference(times, fwd, p), reference(times, bwd, p, backward=True)
+    np.testing.assert_array_equal(yf, ref_f)
+    np.testing.assert_array_equal(yb, ref_b)
+    # the cases all occur: passed through at once, shown later, never shown (lost or overtaken)
+    for y, x in ((yf, fwd), (yb, bwd)):
+        at_once = np.all(y == x, axis=1).mean()
+        assert 0.05 < at_once < 0.75, at_once
+
+
+def _uniforms(seed: int, backward: bool, n: int) -> list[float]:
+    stream = Stream(seed, backward)
+    return [stream.uniform() for _ in range(n)]
+
+
+def _jitter_hitting(target: float, u: float) -> float:
+    """A jitter J with J * u == target exactly in binary64 (the product the channel computes)."""
+    j = target / u
+    for _ in range(200):
+        if j * u == target:
+            return j
+        j = math.nextafter(j, math.inf if j * u < target else 0.0)
+    raise AssertionError(f"no jitter gives {target!r} for u = {u!r}")
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("variant", ["delay", "delay_strict"])
+def test_a_sample_is_lost_when_its_uniform_is_below_the_loss_probability(fmus, variant, version):
+    """Loss is u < p with u uniform on [0, 1) (so P(lost) = p exactly): with p equal to the very uniform sample 0
+    draws, sample 0 is kept; with p one ulp above it, it is lost.  Delay of one step: sample 0 is due at t = h."""
+    seed = 4242
+    u_fwd, u_bwd = _uniforms(seed, False, 1)[0], _uniforms(seed, True, 1)[0]
+    stamps = 1.0 + H * np.arange(6)
+    fwd = np.repeat(stamps[:, None], S, axis=1)
+    for direction, u in (("fwd", u_fwd), ("bwd", u_bwd)):
+        for loss, lost in ((u, False), (math.nextafter(u, 1.0), True)):
+            p = {"delay": H, "loss": loss, "seed": seed, "initial_value": -1.0}
+            times, yf, yb = run_delay(fmus[variant, version], p, fwd, fwd)
+            y = yf if direction == "fwd" else yb
+            assert y[1, 0] == (-1.0 if lost else 1.0), (direction, loss, y[:, 0])
+            np.testing.assert_array_equal(y, reference(times, fwd, p, backward=direction == "bwd"))
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("variant", ["delay", "delay_strict"])
+def test_a_sample_arriving_exactly_at_the_tolerance_is_delivered(fmus, variant, version):
+    """A sample is due at t when stamp + jitter <= t - T(t) + 1e-9 (1 + |t|), the bound included.  The jitter of
+    sample 0 is chosen so that its arrival is that bound at t = 2h to the last bit (one step delay): it is shown at
+    t = 2h; with the jitter one representable step larger, not yet (it is shown at 3h)."""
+    seed = 77
+    stamps = 1.0 + H * np.arange(8)
+    fwd = np.repeat(stamps[:, None], S, axis=1)
+    t2 = 2 * H
+    bound = (t2 - H) + 1e-9 * (1.0 + t2)  # the channel's threshold at t = 2h, in its order of operations
+    for direction in ("fwd", "bwd"):
+        u_jitter = _uniforms(seed, direction == "bwd", 2)[1]  # sample 0: (u_loss, u_jitter)
+        exact = _jitter_hitting(bound, u_jitter)
+        later = exact
+        while later * u_jitter <= bound:
+            later = math.nextafter(later, math.inf)
+        for jitter, shown_at_2h in ((exact, True), (later, False)):
+            p = {"delay": H, "jitter": jitter, "seed": seed, "initial_value": -1.0}
+            times, yf, yb = run_delay(fmus[variant, version], p, fwd, fwd)
+            assert times[2] == t2
+            y = yf if direction == "fwd" else yb
+            assert y[1, 0] == -1.0 and (y[2, 0] == 1.0) == shown_at_2h, (direction, jitter, y[:, 0])
+            np.testing.assert_array_equal(y, reference(times, fwd, p, backward=direction == "bwd"))
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_sample_jittered_exactly_to_the_tolerance_passes_through_at_once(fmus, version):
+    """With feedthrough at delay 0, the sample taken at t is shown at t if t + jitter <= t + 1e-9 (1 + |t|), the
+    bound included: sample 0's jitter is set so that its arrival is exactly 1e-9 (t = 0); then it is shown at
+    t = 0, and with the jitter one representable step larger it is not (the initial value is)."""
+    seed = 5
+    fwd = np.repeat((1.0 + H * np.arange(4))[:, None], S, axis=1)
+    for direction in ("fwd", "bwd"):
+        u_jitter = _uniforms(seed, direction == "bwd", 2)[1]
+        exact = _jitter_hitting(1e-9, u_jitter)
+        later = exact
+        while later * u_jitter <= 1e-9:
+            later = math.nextafter(later, math.inf)
+        for jitter, at_once in ((exact, True), (later, False)):
+            p = {"delay": 0.0, "jitter": jitter, "seed": seed, "initial_value": -1.0}
+            times, yf, yb = run_delay(fmus["delay", version], p, fwd, fwd)
+            y = yf if direction == "fwd" else yb
+            assert y[0, 0] == (1.0 if at_once else -1.0), (direction, jitter, y[:, 0])
+            np.testing.assert_array_equal(y, reference(times, fwd, p, backward=direction == "bwd"))
 
 
 def test_same_seed_same_outputs_different_seed_different(fmus):
@@ -447,10 +552,58 @@ def test_wave_channel_is_passive_with_delay(fmus, variant, version):
     assert naive.min() < -1.0
 
 
-def test_wave_locals_expose_the_waves(fmus):
-    ch = Channel(fmus["wave", 3], {"delay": 0.0, "b": 2.0}).exit()
-    ch.set({"v_m[1]": 0.3, "F_s[1]": -1.2})
-    u_m, u_s, w_s, w_m, F_md = ch.get(["u_m[1]", "u_s[1]", "w_s[1]", "w_m[1]", "F_md[1]"])
-    ch.close()
-    assert u_m == pytest.approx((2.0 * 0.3 + F_md) / 2.0) and u_s == pytest.approx(u_m)
-    assert w_s == pytest.approx(w_m) and w_m == pytest.approx((2.0 * 0.3 - F_md) / 2.0)
+@pytest.mark.parametrize("version", VERSIONS)
+def test_wave_channel_with_jitter_and_loss_carries_each_wave_to_the_other_side(fmus, version):
+    """Niemeyer–Slotine waves, recomputed from the ports: u = (b v + F)/sqrt(2b) from the master side (v_m, F_md),
+    u_s, w_s from the slave side (v_sd, F_s) likewise.  The wave the slave receives at t_k is the wave the master
+    sent with the sample shown there (the Python model's index: passed at once, later, or held), and backwards
+    the same; before the first sample, zero.  At delay 0 with jitter and loss a sample may pass at once one way
+    and not the other: all four cases of the zero-delay loop occur."""
+    b = 1.3
+    p = {"delay": 0.0, "jitter": 2e-9, "loss": 0.3, "seed": 11, "b": b}
+    n = 600
+    v_m, F_s = random_inputs(n, seed=9)
+    F_md, v_sd = run_wave(fmus["wave", version], p, v_m, F_s)
+    times = H * np.arange(n)
+    r = math.sqrt(2 * b)
+    u_m, w_m = (b * v_m + F_md) / r, (b * v_m - F_md) / r
+    u_s, w_s = (b * v_sd + F_s) / r, (b * v_sd - F_s) / r
+    j_fwd, j_bwd = shown_indices(times, p), shown_indices(times, p, backward=True)
+    zero = np.zeros(S)
+    np.testing.assert_allclose(u_s, [u_m[j] if j >= 0 else zero for j in j_fwd], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(w_m, [w_s[j] if j >= 0 else zero for j in j_bwd], rtol=0, atol=1e-12)
+    at_once_fwd, at_once_bwd = np.array(j_fwd) == np.arange(n), np.array(j_bwd) == np.arange(n)
+    for case in (at_once_fwd & at_once_bwd, at_once_fwd & ~at_once_bwd, ~at_once_fwd & at_once_bwd):
+        assert case.sum() > 50, case.sum()
+    assert (~at_once_fwd & ~at_once_bwd).sum() > 50
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_wave_locals_expose_the_waves(fmus, version):
+    """The locals u_m, u_s, w_s, w_m of every signal are the waves of the ports (u = (b v + F)/sqrt(2b),
+    w = (b v - F)/sqrt(2b)); at delay 0 the sent and received waves are equal, with a delay of 2 steps each is
+    the other side's of 2 steps before."""
+    b = 2.0
+    r = math.sqrt(2 * b)
+    for delay, lag in ((0.0, 0), (2 * H, 2)):
+        ch = Channel(fmus["wave", version], {"delay": delay, "b": b}).exit()
+        v_m, F_s = random_inputs(6, seed=12)
+        sent_u, sent_w = [], []
+        for k in range(6):
+            if k:
+                ch.step()
+            ch.set({**dict(zip(names("v_m"), v_m[k])), **dict(zip(names("F_s"), F_s[k]))})
+            F_md, v_sd = np.array(ch.get(names("F_md"))), np.array(ch.get(names("v_sd")))
+            u_m, u_s, w_s, w_m = (np.array(ch.get(names(w))) for w in ("u_m", "u_s", "w_s", "w_m"))
+            np.testing.assert_allclose(u_m, (b * v_m[k] + F_md) / r, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(w_m, (b * v_m[k] - F_md) / r, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(u_s, (b * v_sd + F_s[k]) / r, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(w_s, (b * v_sd - F_s[k]) / r, rtol=0, atol=1e-13)
+            sent_u.append(u_m)
+            sent_w.append(w_s)
+            if k >= lag:
+                np.testing.assert_allclose(u_s, sent_u[k - lag], rtol=0, atol=1e-13)
+                np.testing.assert_allclose(w_m, sent_w[k - lag], rtol=0, atol=1e-13)
+            else:
+                assert np.all(u_s == 0.0) and np.all(w_m == 0.0)
+        ch.close()
