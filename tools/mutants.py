@@ -1,6 +1,6 @@
 """Mutation testing of the C templates: which small deliberate bugs does the test suite miss?
 
-    python tools/mutants.py [--only NAME ...] [--limit N] [--lines A-B] [--list] [--jobs J]
+    python tools/mutants.py [--only NAME ...] [--limit N] [--lines A-B[,C...]] [--list] [--jobs J]
 
 For each template of :data:`TARGETS`, every line of C code (comments, preprocessor lines and string literals
 left alone) yields the mutants of :data:`OPERATORS` that apply to it: a relational operator turned into its
@@ -13,8 +13,8 @@ marked ``strict`` (the FMI layer, the channel, the plant: none may survive there
 nothing observable are listed in :data:`EQUIVALENT` with the reason, and reported as such.
 
 A full run takes hours (each mutant rebuilds FMUs); ``--limit`` samples the mutants of each template evenly,
-``--only`` picks templates by name, ``--lines A-B`` the mutants of lines A to B only (before sampling; e.g. to
-re-run survivors).  Each result is printed as it comes (``killed``/``survived``) on stderr.  ``make mutants``
+``--only`` picks templates by name, ``--lines A-B,C`` the mutants of those lines only (before sampling;
+e.g. to re-run survivors).  Each result is printed as it comes (``killed``/``survived``) on stderr.  ``make mutants``
 runs a sample.
 """
 
@@ -32,6 +32,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+
+#: seconds one mutant's tests may take (a mutant that hangs them, e.g. an endless loop, counts as killed); the
+#: slowest list takes about 2 minutes on a loaded 2-core machine
+TIMEOUT = 900
 
 #: name → (template, the tests that cover it, strict: no survivor allowed)
 TARGETS: dict[str, tuple[str, tuple[str, ...], bool]] = {
@@ -100,6 +104,34 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "gt→ge",
         "if (rec[0] + rec[1] <= threshold && rec[0] > r.stamp) {",
     ): "a buffered record with the stamp of the sample already shown is that same sample: the same values",
+    (
+        "channel",
+        "one→two",
+        "r.now = 1;",
+    ): "Received.now is only tested for truth (if (rx[FWD].now) ...): 1 and 2 mean the same",
+    (
+        "channel",
+        "times→div",
+        "for (k = 0; k < 2 * REC; k++) x->shown[k] = 0.0;",
+    ): (
+        "the state is all zero whenever initialization runs (calloc at instantiation, the defaults restored by "
+        "Reset, and nothing writes it between entering and leaving initialization mode): the loop writes zeros "
+        "over zeros, however far it runs"
+    ),
+    (
+        "channel",
+        "two→one",
+        "for (k = 0; k < 2 * REC; k++) x->shown[k] = 0.0;",
+    ): "as for times→div on this line: the state is zero whenever initialization runs",
+    (
+        "channel",
+        "gt→ge",
+        "if (rx[dir].stamp > -HUGE_VAL) { /* the receiver keeps the newest sample it has seen */",
+    ): (
+        "the stamp is -HUGE_VAL only while nothing has arrived; the receiver then keeps stamp -HUGE_VAL and the "
+        "initial value, which is exactly what an empty receiver shows (initial_value is fixed), and drops no "
+        "record (none is stamped <= -HUGE_VAL)"
+    ),
     (
         "plant",
         "one→two",
@@ -242,41 +274,6 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "unreachable: every caller (fmi2_functions.c CHECK_INSTANCE, fmi3_functions.c unsupported) returns before"
         " for a NULL instance"
     ),
-    (
-        "fmu_core",
-        "ge→gt",
-        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
-    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
-    (
-        "fmu_core",
-        "le→lt",
-        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
-    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
-    (
-        "fmu_core",
-        "eq→ne",
-        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
-    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
-    (
-        "fmu_core",
-        "and→or",
-        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
-    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
-    (
-        "fmu_core",
-        "or→and",
-        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
-    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
-    (
-        "fmu_core",
-        "one→two",
-        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
-    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
-    (
-        "fmu_core",
-        "two→one",
-        "if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) p++;",
-    ): "inside #ifdef _WIN32 (file:///C:/dir): not compiled where the tests run (Linux, macOS)",
 }
 
 _SKIP = re.compile(r"^\s*(#|/\*|\*|//|\{#|\{%|$)")
@@ -328,12 +325,17 @@ def _copy_repository(dest: Path) -> None:
     shutil.copytree(ROOT, dest, ignore=ignore, symlinks=True)
 
 
-def _line_range(text: str) -> tuple[int, int]:
-    first, _, last = text.partition("-")
-    try:
-        return int(first), int(last or first)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected A-B or A (line numbers), got {text!r}") from None
+def _line_ranges(text: str) -> list[tuple[int, int]]:
+    """``A-B,C,D-E``: the line ranges (a single line C is C-C)."""
+    ranges = []
+    for part in text.split(","):
+        first, _, last = part.strip().partition("-")
+        try:
+            ranges.append((int(first), int(last or first)))
+        except ValueError:
+            expected = "A-B, A or a comma-separated list of them"
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    return ranges
 
 
 def survives(mutant: Mutant, work: Path) -> bool:
@@ -351,22 +353,28 @@ def survives(mutant: Mutant, work: Path) -> bool:
     template.write_text("".join(lines))
     env = {**os.environ, "PYTHONPATH": str(copy)}
     tests = [str(copy / t) for t in TARGETS[mutant.target][1]]
-    proc = subprocess.run(
-        [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:logging", *tests],
-        cwd=copy,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
-    shutil.rmtree(copy, ignore_errors=True)
-    verdict = "survived" if proc.returncode == 0 else "killed"
+    note = ""
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:logging", *tests],
+            cwd=copy,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=TIMEOUT,
+        )
+        passed = proc.returncode == 0
+    except subprocess.TimeoutExpired:  # the mutant hangs the tests (an endless loop): found, so killed
+        passed, note = False, f"  (the tests hung: stopped after {TIMEOUT} s)"
+    finally:
+        shutil.rmtree(copy, ignore_errors=True)
+    verdict = "survived" if passed else "killed"
     print(
-        f"{verdict:<9}{TARGETS[mutant.target][0]}:{mutant.line}: {mutant.operator}: {mutant.after.strip()}",
+        f"{verdict:<9}{TARGETS[mutant.target][0]}:{mutant.line}: {mutant.operator}: {mutant.after.strip()}{note}",
         file=sys.stderr,
         flush=True,
     )
-    return proc.returncode == 0
+    return passed
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -374,14 +382,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="*", choices=sorted(TARGETS), help="templates to mutate (default: all)")
     parser.add_argument("--limit", type=int, help="at most N mutants per template, sampled evenly")
     parser.add_argument(
-        "--lines", type=_line_range, metavar="A-B", help="only the mutants of lines A to B (before --limit)"
+        "--lines",
+        type=_line_ranges,
+        metavar="A-B[,C...]",
+        help="only the mutants of these lines (ranges A-B and lines C, comma-separated; before --limit)",
     )
     parser.add_argument("--jobs", type=int, default=1, help="mutants tested at once (default 1)")
     parser.add_argument("--list", action="store_true", help="list the mutants, run nothing")
     args = parser.parse_args(argv)
     names = args.only or sorted(TARGETS)
-    first, last = args.lines or (1, sys.maxsize)
-    chosen = {name: _sample([m for m in mutants(name) if first <= m.line <= last], args.limit) for name in names}
+    ranges = args.lines or [(1, sys.maxsize)]
+    chosen = {
+        name: _sample([m for m in mutants(name) if any(a <= m.line <= b for a, b in ranges)], args.limit)
+        for name in names
+    }
     if args.list:
         for name, items in chosen.items():
             for m in items:
