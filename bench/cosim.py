@@ -31,6 +31,7 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -42,7 +43,7 @@ from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
 from cosim import SystemError_, load_system, run  # noqa: E402
-from cosim.master import order_components  # noqa: E402
+from cosim.master import direct_feedthrough, order_components  # noqa: E402
 
 DEFAULT = ROOT / "examples" / "systems" / "teleop_e_two_link_slave.yaml"
 TARGET_US, TARGET_RTF = 4.0, 20.0
@@ -61,10 +62,10 @@ def plain_fmpy_loop(system) -> tuple[float, int, dict]:
 
     if any(spec.every != 1 for spec in system.components.values()):
         raise SystemExit("bench/cosim.py: the plain fmpy loop handles every = 1 only")
-    folders, fmus, refs = [], {}, {}
+    folders, fmus, refs, descriptions = [], {}, {}, {}
     try:
         for name, spec in system.components.items():
-            md = read_model_description(str(spec.fmu))
+            md = descriptions[name] = read_model_description(str(spec.fmu))
             refs[name] = {v.name: v.valueReference for v in md.modelVariables}
             folder = extract(str(spec.fmu), unzipdir=tempfile.mkdtemp(prefix="bench-fmpy-"))
             folders.append(folder)
@@ -80,17 +81,9 @@ def plain_fmpy_loop(system) -> tuple[float, int, dict]:
                 fmu.setReal([refs[name][k] for k in spec.parameters], list(spec.parameters.values()))
             fmu.exitInitializationMode()
             fmus[name] = fmu
-        from cosim.master import _instantiate  # only for the feedthrough graph the master orders by
-
-        probe = {}
-        try:
-            for name, spec in system.components.items():
-                probe[name] = _instantiate(spec, 0.0)
-            order = order_components(system, probe)
-        finally:
-            for inst in probe.values():
-                inst.fmu.freeInstance()
-                shutil.rmtree(inst.unzip_dir, ignore_errors=True)
+        # the master's order, from the same feedthrough graph (the model descriptions' ModelStructure)
+        graph = {name: SimpleNamespace(feedthrough=direct_feedthrough(md)) for name, md in descriptions.items()}
+        order = order_components(system, graph)
         into = {n: [c for c in system.connections if c.dst == n] for n in order}
         wires = [(fmus[c.src], [refs[c.src][c.src_var]], fmus[n], [refs[n][c.dst_var]]) for n in order for c in into[n]]
         steps = round(system.stop_time / system.step)

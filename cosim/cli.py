@@ -158,7 +158,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     from .load import load_system
     from .master import CosimError, FMUError, run
     from .results import write_csv, write_npz
-    from .system import SystemError_, split_endpoint, whole_steps
+    from .system import SystemError_, set_parameters, split_endpoint, whole_steps
 
     created: list[Path] = []  # output folders made by this run: removed again if it fails
     done = False
@@ -191,11 +191,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
         if args.step is not None:
             system = replace(system, step=args.step)
         overrides = _overrides(args, system)
-        if overrides:
-            components = dict(system.components)
-            for comp, values in overrides.items():
-                components[comp] = replace(components[comp], parameters={**components[comp].parameters, **values})
-            system = replace(system, components=components)
+        system = set_parameters(system, overrides)
         for item in args.record:
             split_endpoint(item, system.components, args.system, f"--record {item}")
         if args.record:
@@ -269,8 +265,9 @@ def _main(argv: Sequence[str] | None = None) -> int:
             remove_dirs(created)
 
 
-def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, float]]:
-    """``--set-file`` then ``--set``: {component: {variable: value}}, each name checked against the system."""
+def _overrides(args: argparse.Namespace, system: object) -> dict[tuple[str, str], float]:
+    """``--set-file`` then ``--set``: {(component, variable): value} (a later one wins), each name checked against
+    the system."""
     from .system import SystemError_, check_variable, load_yaml, read_text
 
     pairs: list[tuple[str, str, object]] = []  # (where, COMP.NAME, value)
@@ -287,7 +284,7 @@ def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, 
         except ValueError:
             value = text
         pairs.append((f"--set {item}", key, value))
-    out: dict[str, dict[str, float]] = {}
+    out: dict[tuple[str, str], float] = {}
     variables: dict[str, dict] = {}  # per component, its FMU's variables (one read of its model description)
     for where, key, value in pairs:
         comp, dot, name = key.partition(".")
@@ -302,7 +299,7 @@ def _overrides(args: argparse.Namespace, system: object) -> dict[str, dict[str, 
         variable = variables[comp].get(name)
         if variable is None or variable.causality not in ("parameter", "input") or variable.variability == "constant":
             raise SystemError_(args.system, where, f"a parameter or input of the FMU of {comp}", repr(name))
-        out.setdefault(comp, {})[name] = float(value)
+        out[comp, name] = float(value)
     return out
 
 

@@ -43,7 +43,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
-from fmpy.model_description import read_model_description
+from fmpy.model_description import ModelDescription, read_model_description
 
 from .files import extract_zip, zip_problem
 from .system import ComponentSpec, System, SystemError_, whole_steps
@@ -165,6 +165,17 @@ _FMI2_LOGS: dict[int, Callable[[int, object], None]] = {}
 _FMI2_KEYS = itertools.count(1)
 
 
+def direct_feedthrough(md: ModelDescription) -> dict[str, set[str]]:
+    """Output name -> the inputs it depends on directly (ModelStructure; an output without a dependency list
+    depends on every input)."""
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    feed: dict[str, set[str]] = {}
+    for unknown in md.outputs:
+        deps = unknown.dependencies
+        feed[unknown.variable.name] = set(inputs) if deps is None else {d.name for d in deps if d.causality == "input"}
+    return feed
+
+
 def _instantiate(
     spec: ComponentSpec,
     start: float,
@@ -194,12 +205,7 @@ def _instantiate(
     except BaseException:  # KeyboardInterrupt, SystemExit: nothing unpacked is left behind
         shutil.rmtree(unzip, ignore_errors=True)
         raise
-    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
-    feed: dict[str, set[str]] = {}
-    for unknown in md.outputs:
-        deps = unknown.dependencies
-        feed[unknown.variable.name] = set(inputs) if deps is None else {d.name for d in deps if d.causality == "input"}
-    inst = Instance(spec, fmu, fmi3, variables, feed, log, unzip)
+    inst = Instance(spec, fmu, fmi3, variables, direct_feedthrough(md), log, unzip)
     labels = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
     def record(status: int, message: object) -> None:

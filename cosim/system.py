@@ -11,8 +11,9 @@ import os
 import re
 import stat
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import yaml
@@ -415,14 +416,54 @@ def targets(key: str) -> list[str]:
     return [part.strip() for part in key.split("+")]
 
 
-def with_parameters(system: System, names: Sequence[str], values: Sequence[float]) -> System:
-    """``system`` with the design parameters ``names`` set to ``values`` (a new System; ``A.x+B.y`` sets both)."""
+def set_parameters(system: System, values: Mapping[tuple[str, str], float]) -> System:
+    """``system`` with each (component, variable) of ``values`` set (a new System; the names taken as given)."""
     from dataclasses import replace
 
     components = dict(system.components)
+    for (comp, var), value in values.items():
+        spec = components[comp]
+        components[comp] = replace(spec, parameters={**spec.parameters, var: float(value)})
+    return replace(system, components=components)
+
+
+def with_parameters(system: System, names: Sequence[str], values: Sequence[float]) -> System:
+    """``system`` with the design parameters ``names`` set to ``values`` (a new System; ``A.x+B.y`` sets both)."""
+    pairs: dict[tuple[str, str], float] = {}
     for key, value in zip(names, values, strict=True):
         for target in targets(key):
             comp, _, var = target.partition(".")
-            spec = components[comp]
-            components[comp] = replace(spec, parameters={**spec.parameters, var: float(value)})
-    return replace(system, components=components)
+            pairs[comp, var] = value
+    return set_parameters(system, pairs)
+
+
+def start_values(fmu: str | Path) -> dict[str, float]:
+    """The start value of every variable of ``fmu`` that has a numeric one (its model description; read once
+    per file version, so a rebuilt FMU is read again)."""
+    info = os.stat(fmu)
+    return dict(_start_values(str(fmu), info.st_mtime_ns, info.st_size))
+
+
+@lru_cache(maxsize=128)
+def _start_values(fmu: str, mtime_ns: int, size: int) -> dict[str, float]:
+    from fmpy import read_model_description
+
+    out = {}
+    for v in read_model_description(fmu).modelVariables:
+        if v.start is not None:
+            try:
+                out[v.name] = float(v.start)
+            except (TypeError, ValueError):
+                pass
+    return out
+
+
+def parameter_value(system: System, component: str, name: str) -> float:
+    """A parameter of ``component``: as ``system`` sets it, else the FMU's start value (KeyError if neither)."""
+    spec = system.components[component]
+    if name in spec.parameters:
+        return float(spec.parameters[name])
+    values = start_values(spec.fmu)
+    if name not in values:
+        raise KeyError(f"{component}.{name}")
+    return values[name]

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..system import System
+from ..system import System, parameter_value
 from .delayed_teleop import close_sampled_loop, sampled_body, sampled_static
 
 _CONNECTIONS = (
@@ -100,24 +100,11 @@ class ContactStep:
         )
 
 
-def _value(system: System, component: str, name: str) -> float:
-    from fmpy import read_model_description
-
-    spec = system.components[component]
-    if name in spec.parameters:
-        return float(spec.parameters[name])
-    md = read_model_description(str(spec.fmu))
-    for v in md.modelVariables:
-        if v.name == name:
-            return float(v.start)
-    raise KeyError(f"{component}.{name}")
-
-
 def _environment_cases(system: System, name: str) -> list[tuple[float, float, float]]:
     """(K_e, B_e, M_e) cases covering an environment FMU's profile: constant, smooth (Eq. 62: the extremes of
     K0 ± K1, B0 ± B1, M0 ± M1) or jumping (each piece)."""
     kind = Path(system.components[name].fmu).stem
-    v = lambda k: _value(system, name, k)  # noqa: E731
+    v = lambda k: parameter_value(system, name, k)  # noqa: E731
     if kind.startswith("teleop_environment_constant"):
         return [(v("K0"), v("B0"), v("M0"))]
     if kind == "teleop_environment_smooth":
@@ -149,7 +136,7 @@ def contact_steps(system: System) -> list[ContactStep]:
         if not (skind.startswith("teleop_slave") and ekind.startswith("teleop_environment")):
             continue
         try:
-            M_s, B_s, K_s = (_value(system, c.dst, k) for k in ("M_s", "B_s", "K_s"))
+            M_s, B_s, K_s = (parameter_value(system, c.dst, k) for k in ("M_s", "B_s", "K_s"))
             cases = _environment_cases(system, c.src)
         except (KeyError, OSError, ValueError, TypeError):
             continue

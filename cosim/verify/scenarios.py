@@ -11,11 +11,8 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
-from fmpy import read_model_description
 
 from ..analysis.delayed_teleop import realised_delay_steps
 from ..analysis.linear import (
@@ -26,7 +23,8 @@ from ..analysis.linear import (
     wave_variable_loop,
 )
 from ..master import Result
-from ..system import System
+from ..system import System, start_values
+from ..system import parameter_value as value
 from .check import Check, at_least, at_most, close
 from .delay import channel_energy, dominant_modes, hold_tolerance, identification_window, passivity_check
 from .signals import envelope_rate, fundamental, integral
@@ -35,28 +33,6 @@ from .signals import envelope_rate, fundamental, integral
 #: step: the sampled-data loop differs by O(h) (relative to the quantity compared); the tests show it halves
 #: with h.
 SAMPLING = "O(h) of the held inputs (h = {h:g} s; halves with h)"
-
-
-@lru_cache(maxsize=128)
-def start_values(fmu: Path) -> dict[str, float]:
-    """The start value of every variable of ``fmu`` that has a numeric one (its model description, read once)."""
-    md = read_model_description(str(fmu))
-    out = {}
-    for v in md.modelVariables:
-        if v.start is not None:
-            try:
-                out[v.name] = float(v.start)
-            except (TypeError, ValueError):
-                pass
-    return out
-
-
-def value(system: System, component: str, name: str) -> float:
-    """A parameter of ``component``: as the system sets it, else the FMU's start value."""
-    spec = system.components[component]
-    if name in spec.parameters:
-        return float(spec.parameters[name])
-    return start_values(spec.fmu)[name]
 
 
 def _column(result: Result, name: str) -> np.ndarray:
