@@ -1046,6 +1046,9 @@ WINDOWS_LOCATIONS = [
     (2, "file://localhost/E:/res%5C", "E:/res\\" + TABLE),  # an encoded '\' ends the directory
     (2, "file:///fmu/resources", "/fmu/resources/" + TABLE),  # no drive: as on POSIX
     (2, "file:///1:/r", "/1:/r/" + TABLE),  # not a drive letter
+    # the drive letters at the ends of both ranges, and the characters just outside them
+    *((2, f"file:///{d}:/r", f"{d}:/r/" + TABLE) for d in "AZaz"),
+    *((2, f"file:///{d}:/r", f"/{d}:/r/" + TABLE) for d in "@[`{"),
     (3, "C:\\fmu\\resources\\", "C:\\fmu\\resources\\" + TABLE),
     (3, "C:\\fmu\\resources", "C:\\fmu\\resources/" + TABLE),
     (3, "C:/fmu/resources/", "C:/fmu/resources/" + TABLE),

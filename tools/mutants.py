@@ -158,7 +158,7 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "or→and",
         "if (instance == NULL || instance->logger == NULL) return;",
     ): (
-        "every call has a live instance (fmu_allowed and fmu_unsupported test NULL first) whose logger is "
+        "every call has a live instance (the entry points, fmu_allowed and fmu_refuse test NULL first) whose logger is "
         "fmi2_logger or fmi3_logger, never NULL: both operands are always false, so || and && agree"
     ),
     (
@@ -208,6 +208,11 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "error→ok",
         "if (size == 0) return FMU_ERROR;",
     ): "unreachable: the only caller passes size = FMU_PATH_MAX",
+    (
+        "fmu_core",
+        "lt→le",
+        'if (size < 3) return "its path is too long";',
+    ): "unreachable: directory_from_uri's only caller passes size = FMU_PATH_MAX (4096)",
     (
         "fmu_core",
         "ge→gt",
@@ -271,8 +276,9 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "error→ok",
         "if (instance == NULL) return FMU_ERROR;",
     ): (
-        "unreachable: every caller (fmi2_functions.c CHECK_INSTANCE, fmi3_functions.c unsupported) returns before"
-        " for a NULL instance"
+        "unreachable (fmu_refuse, fmu_not_available): every caller returns before for a NULL instance "
+        "(CHECK_INSTANCE in fmi2_functions.c and fmi3_functions.c, fmu_allowed's own test; find_real and "
+        "scalar_counts run on a live one)"
     ),
 }
 
