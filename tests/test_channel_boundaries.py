@@ -327,13 +327,13 @@ def test_a_parameter_past_its_boundary_is_refused_by_name(fmus, capsys, version,
 @pytest.mark.parametrize("version", VERSIONS)
 @pytest.mark.parametrize(("variant", "params"), ACCEPTED)
 def test_a_parameter_on_the_accepted_side_initialises_and_runs(fmus, version, variant, params):
-    """Initialises with the value in force (read back), and runs 20 steps with the outputs finite."""
+    """Initialises with the value in force (read back), and runs 20 steps of min_step with the outputs finite."""
     ch = _driver(fmus[variant, version], params)
     ch.exit_initialization()
     assert list(ch.get(list(params))) == list(params.values())
     for k in range(20):
         ch.set({"fwd_in[1]": math.sin(k), "bwd_in[1]": math.cos(k)})
-        ch.step(H)
+        ch.step(params.get("min_step", H))
         assert np.all(np.isfinite(ch.get(["fwd_out[1]", "bwd_out[1]"])))
     ch.close()
 
