@@ -210,11 +210,6 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
     ): "unreachable: the only caller passes size = FMU_PATH_MAX",
     (
         "fmu_core",
-        "lt→le",
-        'if (size < 3) return "its path is too long";',
-    ): "unreachable: directory_from_uri's only caller passes size = FMU_PATH_MAX (4096)",
-    (
-        "fmu_core",
         "ge→gt",
         "if (strlen(instance->resource_location) >= size) {",
     ): (
@@ -238,15 +233,15 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
     (
         "fmu_core",
         "gt→ge",
-        "if (status > FMU_WARNING) instance->state = STATE_ERROR; /* as in fmu_exit_initialization */",
+        "if (status > FMU_WARNING && instance->state != STATE_FATAL) instance->state = STATE_ERROR;",
     ): (
-        "model_initialize, model_outputs and model_step return FMU_OK or FMU_ERROR only "
-        "(templates/fmu/model.c.j2): > and >= FMU_WARNING agree on both"
+        "settle_state gets FMU_ERROR from fmu_refuse, and FMU_OK or FMU_ERROR from model_initialize, model_outputs "
+        "and model_step (templates/fmu/model.c.j2): > and >= FMU_WARNING agree on both"
     ),
     (
         "fmu_core",
         "gt→ge",
-        "if (status > FMU_WARNING) {",
+        "if (status > FMU_WARNING) return status;",
     ): (
         "model_initialize, model_outputs and model_step return FMU_OK or FMU_ERROR only "
         "(templates/fmu/model.c.j2): > and >= FMU_WARNING agree on both"

@@ -108,11 +108,17 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 
 /* The status inquiries: allowed once initialization started (else fmi2Error, as for every function called in
  * a wrong state, and for a NULL value); a status kind this FMU does not provide gives fmi2Discard (FMI 2.0,
- * 4.2.3), the state unchanged. */
+ * 4.2.3), the state unchanged.  can_inquire: 1 if the inquiry may be answered, else the error is logged. */
+static int can_inquire(FmuInstance *instance, const char *function, const void *value) {
+    if (!fmu_allowed(instance, function, STATES_GET)) return 0;
+    if (value != NULL) return 1;
+    fmu_refuse(instance, "%s: value is NULL", function);
+    return 0;
+}
+
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
     CHECK_INSTANCE(c);
-    if (!fmu_allowed(INSTANCE, "fmi2GetStatus", STATES_GET)) return fmi2Error;
-    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetStatus: value is NULL");
+    if (!can_inquire(INSTANCE, "fmi2GetStatus", value)) return fmi2Error;
     if (s == fmi2DoStepStatus) {
         *value = INSTANCE->state == STATE_ERROR ? fmi2Error : fmi2OK;
         return fmi2OK;
@@ -122,8 +128,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     CHECK_INSTANCE(c);
-    if (!fmu_allowed(INSTANCE, "fmi2GetRealStatus", STATES_GET)) return fmi2Error;
-    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetRealStatus: value is NULL");
+    if (!can_inquire(INSTANCE, "fmi2GetRealStatus", value)) return fmi2Error;
     if (s == fmi2LastSuccessfulTime) {
         *value = INSTANCE->time;
         return fmi2OK;
@@ -134,15 +139,13 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
     CHECK_INSTANCE(c);
     (void)s;
-    if (!fmu_allowed(INSTANCE, "fmi2GetIntegerStatus", STATES_GET)) return fmi2Error;
-    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetIntegerStatus: value is NULL");
+    if (!can_inquire(INSTANCE, "fmi2GetIntegerStatus", value)) return fmi2Error;
     return (fmi2Status)fmu_not_available(INSTANCE, "fmi2GetIntegerStatus");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     CHECK_INSTANCE(c);
-    if (!fmu_allowed(INSTANCE, "fmi2GetBooleanStatus", STATES_GET)) return fmi2Error;
-    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetBooleanStatus: value is NULL");
+    if (!can_inquire(INSTANCE, "fmi2GetBooleanStatus", value)) return fmi2Error;
     if (s == fmi2Terminated) {
         *value = fmi2False;
         return fmi2OK;
@@ -153,8 +156,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
     CHECK_INSTANCE(c);
     (void)s;
-    if (!fmu_allowed(INSTANCE, "fmi2GetStringStatus", STATES_GET)) return fmi2Error;
-    if (value == NULL) return (fmi2Status)fmu_refuse(INSTANCE, "fmi2GetStringStatus: value is NULL");
+    if (!can_inquire(INSTANCE, "fmi2GetStringStatus", value)) return fmi2Error;
     return (fmi2Status)fmu_not_available(INSTANCE, "fmi2GetStringStatus");
 }
 

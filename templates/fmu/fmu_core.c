@@ -40,14 +40,20 @@ void fmu_log(const FmuInstance *instance, FmuStatus status, const char *category
     va_end(args);
 }
 
+/* The state after a call's status: an error (or worse) enters the error state (FMI 2.0 2.1.3, FMI 3.0 2.2.3);
+ * for the layer's own refusals (fmu_refuse) and the model callbacks' failures (logged by the model) alike. */
+static FmuStatus settle_state(FmuInstance *instance, FmuStatus status) {
+    if (status > FMU_WARNING && instance->state != STATE_FATAL) instance->state = STATE_ERROR;
+    return status;
+}
+
 FmuStatus fmu_refuse(FmuInstance *instance, const char *format, ...) {
     va_list args;
     if (instance == NULL) return FMU_ERROR;
     va_start(args, format);
     log_message(instance, FMU_ERROR, "logStatusError", format, args);
     va_end(args);
-    if (instance->state != STATE_FATAL) instance->state = STATE_ERROR;
-    return FMU_ERROR;
+    return settle_state(instance, FMU_ERROR);
 }
 
 int fmu_allowed(FmuInstance *instance, const char *function, int states) {
@@ -109,7 +115,7 @@ static int starts_with_nocase(const char *text, const char *prefix) {
 /* The directory of a file URI (RFC 8089: file:///dir, file://localhost/dir,
  * file:/dir), percent-decoded, into out[size].  NULL on success, else why not. */
 static const char *directory_from_uri(const char *uri, char *out, size_t size) {
-    const char *p = uri;
+    const char *p = uri, *drive = NULL; /* Windows: the ':' (or legacy '|') after a drive letter */
     size_t n = 0;
     if (!starts_with_nocase(p, "file:")) return "it is not a file: URI";
     p += 5;
@@ -125,14 +131,12 @@ static const char *directory_from_uri(const char *uri, char *out, size_t size) {
 #ifdef _WIN32
     /* file:///C:/dir -> C:/dir; the legacy form file:///C|/dir -> C:/dir */
     if (((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && (p[2] == ':' || p[2] == '|')) {
-        if (size < 3) return "its path is too long";
-        out[n++] = p[1];
-        out[n++] = ':';
-        p += 3;
+        drive = p + 2;
+        p++;
     }
 #endif
     for (; *p != '\0' && *p != '?' && *p != '#'; p++) {
-        char c = *p;
+        char c = p == drive ? ':' : *p;
         if (c == '%') {
             int high = hex_value(p[1]), low = high < 0 ? -1 : hex_value(p[2]);
             if (high < 0 || low < 0) return "it has a '%' not followed by two hexadecimal digits";
@@ -201,9 +205,7 @@ void fmu_free(FmuInstance *instance) {
 
 FmuStatus fmu_setup(FmuInstance *instance, double start_time) {
     if (!fmu_allowed(instance, "setup/start time", STATE_INSTANTIATED)) return FMU_ERROR;
-    if (!isfinite(start_time)) {
-        return fmu_refuse(instance, "start time is not finite");
-    }
+    if (!isfinite(start_time)) return fmu_refuse(instance, "start time is not finite");
     instance->start_time = start_time;
     instance->time = start_time;
     instance->data.time = start_time;
@@ -212,22 +214,16 @@ FmuStatus fmu_setup(FmuInstance *instance, double start_time) {
 }
 
 FmuStatus fmu_enter_initialization(FmuInstance *instance) {
-    FmuStatus status;
     if (!fmu_allowed(instance, "EnterInitializationMode", STATE_INSTANTIATED)) return FMU_ERROR;
     instance->state = STATE_INITIALIZATION;
-    status = model_initialize(instance);
-    if (status > FMU_WARNING) instance->state = STATE_ERROR; /* as in fmu_exit_initialization */
-    return status;
+    return settle_state(instance, model_initialize(instance));
 }
 
 FmuStatus fmu_exit_initialization(FmuInstance *instance) {
     FmuStatus status;
     if (!fmu_allowed(instance, "ExitInitializationMode", STATE_INITIALIZATION)) return FMU_ERROR;
-    status = model_initialize(instance);
-    if (status > FMU_WARNING) {
-        instance->state = STATE_ERROR;
-        return status;
-    }
+    status = settle_state(instance, model_initialize(instance));
+    if (status > FMU_WARNING) return status;
     instance->state = STATE_STEP_COMPLETE;
     instance->inputs_changed = 0;
     return status;
@@ -266,11 +262,8 @@ FmuStatus fmu_get_real(FmuInstance *instance, const unsigned int vr[], size_t n,
     if (!fmu_allowed(instance, "GetReal", STATES_GET)) return FMU_ERROR;
     if (n > 0 && (vr == NULL || value == NULL)) return fmu_refuse(instance, "GetReal: NULL array");
     if (instance->inputs_changed && instance->state != STATE_ERROR) {
-        FmuStatus status = model_outputs(instance);
-        if (status > FMU_WARNING) {
-            instance->state = STATE_ERROR;
-            return status;
-        }
+        FmuStatus status = settle_state(instance, model_outputs(instance));
+        if (status > FMU_WARNING) return status;
         instance->inputs_changed = 0;
     }
     for (i = 0; i < n; i++) {
@@ -334,11 +327,8 @@ FmuStatus fmu_do_step(FmuInstance *instance, double current_time, double step) {
         instance->clock_steps = 0;
     }
     end = instance->clock_base + (double)(instance->clock_steps + 1) * step;
-    status = model_step(instance, instance->time, step, end);
-    if (status > FMU_WARNING) {
-        instance->state = STATE_ERROR;
-        return status;
-    }
+    status = settle_state(instance, model_step(instance, instance->time, step, end));
+    if (status > FMU_WARNING) return status;
     for (i = 0; i < FMU_N_REALS; i++) {
         const FmuRealVariable *var = &FMU_REAL_VARIABLES[i];
         if ((var->causality == CAUS_OUTPUT || var->causality == CAUS_LOCAL) && !isfinite(*real_slot(instance, var)))
