@@ -133,7 +133,7 @@ def main() -> int:
     parser.add_argument("--json", action="store_true", help="print one JSON line")
     args = parser.parse_args()
     if args.run_seconds <= 0 or args.runs < 2 or args.repeat < 1:
-        print("bench/sweep.py: error: --run-seconds must be > 0 and --runs >= 2", file=sys.stderr)
+        print("bench/sweep.py: error: --run-seconds must be > 0, --runs >= 2 and --repeat >= 1", file=sys.stderr)
         return 2
     try:
         system = load_system(args.system)

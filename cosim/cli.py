@@ -268,7 +268,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
 def _overrides(args: argparse.Namespace, system: object) -> dict[tuple[str, str], float]:
     """``--set-file`` then ``--set``: {(component, variable): value} (a later one wins), each name checked against
     the system."""
-    from .system import SystemError_, check_variable, load_yaml, read_text
+    from .system import SystemError_, check_variable, load_yaml, read_text, settable
 
     pairs: list[tuple[str, str, object]] = []  # (where, COMP.NAME, value)
     if args.set_file:
@@ -297,7 +297,7 @@ def _overrides(args: argparse.Namespace, system: object) -> dict[tuple[str, str]
         if comp not in variables:
             variables[comp] = _variables(system.components[comp].fmu)  # type: ignore[attr-defined]
         variable = variables[comp].get(name)
-        if variable is None or variable.causality not in ("parameter", "input") or variable.variability == "constant":
+        if variable is None or not settable(variable):
             raise SystemError_(args.system, where, f"a parameter or input of the FMU of {comp}", repr(name))
         out[comp, name] = float(value)
     return out

@@ -46,7 +46,7 @@ from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription, read_model_description
 
 from .files import extract_zip, zip_problem
-from .system import ComponentSpec, System, SystemError_, whole_steps
+from .system import ComponentSpec, System, SystemError_, settable, whole_steps
 
 
 class CosimError(RuntimeError):
@@ -248,7 +248,7 @@ def _check_parameters(spec: ComponentSpec, variables: dict, where: str) -> None:
         var = variables.get(name)
         if var is None:
             raise FMUError(f"{where}: parameters.{name}: no such variable in the FMU")
-        if var.causality not in ("parameter", "input") or var.variability == "constant":
+        if not settable(var):
             raise FMUError(f"{where}: parameters.{name}: expected a parameter or an input, got a {var.causality}")
 
 

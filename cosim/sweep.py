@@ -45,7 +45,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .results import column_of, variable
-from .system import System, targets, with_parameters
+from .system import System, settable, targets, with_parameters
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -317,7 +317,7 @@ def check_parameters(system: System, names: Sequence[str]) -> None:
                 md = read_model_description(str(system.components[comp].fmu))
                 variables[comp] = {v.name: v for v in md.modelVariables}
             v = variables[comp].get(var)
-            if v is None or v.causality not in ("parameter", "input") or v.variability == "constant":
+            if v is None or not settable(v):
                 raise ValueError(
                     f"{system.source}: --param {target}: expected a parameter or input of the FMU of {comp}"
                 )
@@ -773,10 +773,11 @@ def sweep(
     return frame
 
 
-def _client(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, Any]:
-    """(client, cluster or None, or False for a client not ours): a LocalCluster of ``workers`` single-threaded
-    processes, or the scheduler at ``scheduler`` — through this process's default Client when that is connected to
-    it (a second Client in one process received its results late: the last ones 4 s after the tasks ended)."""
+def _client(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, list[Any]]:
+    """(client, what to close after the sweep): a LocalCluster of ``workers`` single-threaded processes, or the
+    scheduler at ``scheduler`` — through this process's default Client when that is connected to it (a second
+    Client in one process received its results late: the last ones 4 s after the tasks ended); that one is the
+    caller's and stays open."""
     import logging
 
     from dask.distributed import Client, LocalCluster
@@ -796,7 +797,8 @@ def _client(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, A
                 silence_logs=logging.ERROR,
             )
         try:
-            return Client(cluster), cluster
+            client = Client(cluster)
+            return client, [client, cluster]
         except BaseException:
             cluster.close()
             raise
@@ -805,10 +807,11 @@ def _client(scheduler: str | None, workers: int, timeout: float) -> tuple[Any, A
 
         existing = default_client()
         if existing.status == "running" and existing.scheduler.address == scheduler:
-            return existing, False
+            return existing, []
     except (ValueError, AttributeError):  # no default client
         pass
-    return Client(scheduler, timeout=timeout), None
+    client = Client(scheduler, timeout=timeout)
+    return client, [client]
 
 
 def _run_batches(
@@ -826,7 +829,7 @@ def _run_batches(
     from dask.distributed import wait
     from tqdm import tqdm
 
-    client, cluster = _client(scheduler, workers, timeout)
+    client, owned = _client(scheduler, workers, timeout)
     rows: list[dict] = []
     try:
         shared = client.scatter(system, broadcast=True)
@@ -869,10 +872,8 @@ def _run_batches(
                         write_parquet(_frame(design, metrics, got), part)
                     bar.update(len(got))
     finally:
-        if cluster is not False:  # not a client of the caller's
-            client.close()
-        if cluster:
-            cluster.close()
+        for thing in owned:  # the client first, then the cluster
+            thing.close()
     return rows
 
 

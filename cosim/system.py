@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -435,6 +436,12 @@ def with_parameters(system: System, names: Sequence[str], values: Sequence[float
             comp, _, var = target.partition(".")
             pairs[comp, var] = value
     return set_parameters(system, pairs)
+
+
+def settable(variable: Any) -> bool:
+    """Whether a system may set this FMU variable (fmpy's ScalarVariable): a parameter or an input, not a
+    constant."""
+    return variable.causality in ("parameter", "input") and variable.variability != "constant"
 
 
 def start_values(fmu: str | Path) -> dict[str, float]:

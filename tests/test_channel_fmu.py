@@ -306,14 +306,20 @@ def _uniforms(seed: int, backward: bool, n: int) -> list[float]:
     return [stream.uniform() for _ in range(n)]
 
 
-def _jitter_hitting(target: float, u: float) -> float:
-    """A jitter J with J * u == target exactly in binary64 (the product the channel computes)."""
+def _jitters_around(target: float, u: float) -> tuple[float, float]:
+    """(J, J'): J * u == target exactly in binary64 (the product the channel computes), and the next jitter
+    above J whose product exceeds target."""
     j = target / u
     for _ in range(200):
         if j * u == target:
-            return j
+            break
         j = math.nextafter(j, math.inf if j * u < target else 0.0)
-    raise AssertionError(f"no jitter gives {target!r} for u = {u!r}")
+    else:
+        raise AssertionError(f"no jitter gives {target!r} for u = {u!r}")
+    later = j
+    while later * u <= target:
+        later = math.nextafter(later, math.inf)
+    return j, later
 
 
 @pytest.mark.parametrize("version", VERSIONS)
@@ -347,10 +353,7 @@ def test_a_sample_arriving_exactly_at_the_tolerance_is_delivered(fmus, variant, 
     bound = (t2 - H) + 1e-9 * (1.0 + t2)  # the channel's threshold at t = 2h, in its order of operations
     for direction in ("fwd", "bwd"):
         u_jitter = _uniforms(seed, direction == "bwd", 2)[1]  # sample 0: (u_loss, u_jitter)
-        exact = _jitter_hitting(bound, u_jitter)
-        later = exact
-        while later * u_jitter <= bound:
-            later = math.nextafter(later, math.inf)
+        exact, later = _jitters_around(bound, u_jitter)
         for jitter, shown_at_2h in ((exact, True), (later, False)):
             p = {"delay": H, "jitter": jitter, "seed": seed, "initial_value": -1.0}
             times, yf, yb = run_delay(fmus[variant, version], p, fwd, fwd)
@@ -369,10 +372,7 @@ def test_a_sample_jittered_exactly_to_the_tolerance_passes_through_at_once(fmus,
     fwd = np.repeat((1.0 + H * np.arange(4))[:, None], S, axis=1)
     for direction in ("fwd", "bwd"):
         u_jitter = _uniforms(seed, direction == "bwd", 2)[1]
-        exact = _jitter_hitting(1e-9, u_jitter)
-        later = exact
-        while later * u_jitter <= 1e-9:
-            later = math.nextafter(later, math.inf)
+        exact, later = _jitters_around(1e-9, u_jitter)
         for jitter, at_once in ((exact, True), (later, False)):
             p = {"delay": 0.0, "jitter": jitter, "seed": seed, "initial_value": -1.0}
             times, yf, yb = run_delay(fmus["delay", version], p, fwd, fwd)
